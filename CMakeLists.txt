@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.25)
+project(rc5d-cpu VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "5D ray-space visibility preprocessing for ray shooting, on the CPU")
+
+# Build settings ---------------------------------------------------------------
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(RC5D_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
+option(RC5D_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
+option(RC5D_BUILD_BENCH "Build the Google Benchmark cases" ${PROJECT_IS_TOP_LEVEL})
+option(RC5D_LONG_TESTS "Register the long checks (a million BVH rays and more) with CTest" OFF)
+set(RC5D_SCENES_DIR "${PROJECT_SOURCE_DIR}/../shared/scenes" CACHE PATH
+    "Folder with the shared third-party test scenes (tests skip them when absent)")
+
+# Every target of the project gets these through rc5d_options.
+add_library(rc5d_options INTERFACE)
+target_compile_options(rc5d_options INTERFACE
+    -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
+    # Visibility decisions and file contents must not depend on whether the
+    # compiler fused a multiply and an add (DESIGN.md, Determinism).
+    -ffp-contract=off
+    $<$<BOOL:${RC5D_WERROR}>:-Werror>)
+target_include_directories(rc5d_options INTERFACE ${PROJECT_SOURCE_DIR})
+
+# Dependencies (Debian packages, installed by scripts/setup.sh) ---------------
+find_package(Threads REQUIRED)
+find_package(TBB REQUIRED)
+find_package(glm REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
+
+# Modules, in DESIGN.md's data-flow order: each depends only on those above it.
+add_subdirectory(scene)
+add_subdirectory(tracer)
+add_subdirectory(app)
+
+if(RC5D_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+endif()
+if(RC5D_BUILD_BENCH)
+    add_subdirectory(bench)
+endif()

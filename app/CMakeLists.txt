@@ -1,0 +1,8 @@
+# app/: the rc5d-cpu command. The executable lands at build/<preset>/rc5d-cpu.
+add_executable(rc5d-cpu
+    cli.cpp
+    gen_command.cpp
+    main.cpp
+    render_command.cpp)
+target_link_libraries(rc5d-cpu PRIVATE rc5d_tracer CLI11::CLI11)
+set_target_properties(rc5d-cpu PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

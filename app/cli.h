@@ -1,0 +1,50 @@
+// Shared pieces of the subcommands: option parsing helpers, progress on a
+// terminal, thread control. Each subcommand lives in its own file and
+// registers itself on the CLI11 app.
+#pragma once
+
+#include <chrono>
+#include <cstddef>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include <CLI/CLI.hpp>
+#include <glm/vec3.hpp>
+
+namespace rc5d::app {
+
+// "x,y,z" as three finite numbers; throws kBadInput naming `option`.
+[[nodiscard]] glm::dvec3 parse_vec3(std::string_view text, std::string_view option);
+// "WxH" with 1 <= W, H <= `max`; throws kBadInput naming `option`.
+[[nodiscard]] std::pair<int, int> parse_size(std::string_view text, std::string_view option,
+                                             int max = 16384);
+
+// Progress on stderr, only when stderr is a terminal: "label 42% (time left)".
+// Safe to call from many threads; redraws at most a few times a second.
+class Progress {
+public:
+    explicit Progress(std::string label);
+    ~Progress();
+    void update(std::size_t done, std::size_t total);
+
+private:
+    std::string label_;
+    bool enabled_;
+    std::mutex mutex_;
+    std::chrono::steady_clock::time_point start_;
+    std::chrono::steady_clock::time_point last_draw_;
+    bool drawn_ = false;
+};
+
+// The subcommands. Each adds its options to `app` and returns the
+// subcommand; main runs whichever was chosen.
+struct Subcommand {
+    CLI::App* command;
+    std::function<int()> run;
+};
+Subcommand add_render_command(CLI::App& app);
+Subcommand add_gen_command(CLI::App& app);
+
+}  // namespace rc5d::app

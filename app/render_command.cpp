@@ -1,0 +1,194 @@
+// rc5d-cpu render: a picture of a scene from one viewpoint, by any of the
+// ray shooters (and, later, the rasteriser and the 5D tree).
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include "app/cli.h"
+#include "scene/camera.h"
+#include "scene/error.h"
+#include "scene/file_io.h"
+#include "scene/obj.h"
+#include "scene/views.h"
+#include "tracer/accelerator.h"
+#include "tracer/render.h"
+
+namespace rc5d::app {
+
+namespace {
+
+struct RenderOptions {
+    std::string scene;
+    std::string accel = "bvh";
+    std::string views;
+    int view_index = 0;
+    std::string eye, dir, up;
+    double fovy = 60.0;
+    std::string size = "640x480";
+    std::string mode = "shade";
+    std::string output;
+    std::string ids_out;
+    bool info = false;
+    int threads = 0;
+};
+
+scene::Viewpoint choose_viewpoint(const RenderOptions& o, CLI::App& command) {
+    const bool by_file = command.count("--views") > 0;
+    const bool by_hand = command.count("--eye") > 0;
+    if (by_file == by_hand) {
+        throw_bad_input("render", "give either --views FILE [--view K] or --eye, --dir and --up");
+    }
+    if (by_hand) {
+        if (command.count("--dir") == 0 || command.count("--up") == 0) {
+            throw_bad_input("--eye", "needs --dir and --up as well");
+        }
+        scene::Viewpoint view;
+        view.position = parse_vec3(o.eye, "--eye");
+        view.direction = parse_vec3(o.dir, "--dir");
+        view.up = parse_vec3(o.up, "--up");
+        view.fovy_degrees = o.fovy;
+        if (std::string problem = scene::viewpoint_problem(view); !problem.empty()) {
+            throw_bad_input("--eye/--dir/--up/--fovy", problem);
+        }
+        return view;
+    }
+    const std::vector<scene::Viewpoint> views = scene::load_views(o.views);
+    if (o.view_index < 0 || static_cast<std::size_t>(o.view_index) >= views.size()) {
+        throw_bad_input("--view", "there is no view " + std::to_string(o.view_index) + " in " +
+                                      o.views + " (it has " + std::to_string(views.size()) +
+                                      ", numbered from 0)");
+    }
+    return views[static_cast<std::size_t>(o.view_index)];
+}
+
+void write_ids(const std::filesystem::path& path, std::span<const std::uint32_t> ids) {
+    // Little-endian uint32 (the machine's order: scene.cpp asserts it).
+    write_file_atomic(path, std::as_bytes(ids));
+}
+
+int run_render(const RenderOptions& o, CLI::App& command) {
+    std::optional<tbb::global_control> threads;
+    if (o.threads > 0) {
+        threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(o.threads));
+    }
+    // Everything that can be checked cheaply is checked before the work.
+    const auto [width, height] = parse_size(o.size, "--size");
+    if (command.count("--fovy") > 0 && command.count("--eye") == 0) {
+        throw_bad_input("--fovy", "applies to --eye only; a views file has its own");
+    }
+    const scene::Viewpoint view = choose_viewpoint(o, command);
+    check_output_path(o.output);
+    if (!o.ids_out.empty()) check_output_path(o.ids_out);
+
+    const auto load_start = std::chrono::steady_clock::now();
+    const scene::Scene scene = scene::load_obj(o.scene);
+    const auto build_start = std::chrono::steady_clock::now();
+    std::unique_ptr<tracer::Accelerator> accelerator;
+    if (o.accel == "naive") {
+        accelerator = std::make_unique<tracer::NaiveAccelerator>(scene);
+    } else {
+        accelerator = std::make_unique<tracer::BvhAccelerator>(scene);
+    }
+    const auto trace_start = std::chrono::steady_clock::now();
+    const scene::PinholeCamera camera(view, width, height);
+    tracer::PrimaryImage primary;
+    {
+        Progress progress("render: rows");
+        primary = tracer::trace_primary(
+            *accelerator, camera,
+            [&](std::size_t done, std::size_t total) { progress.update(done, total); });
+    }
+    const auto trace_end = std::chrono::steady_clock::now();
+    auto seconds = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
+
+    if (o.info) {
+        std::printf("scene: %s\n", scene.source().c_str());
+        std::printf("  triangles: %u (%u degenerate)\n", scene.triangle_count(),
+                    scene.degenerate_count());
+        std::printf("  vertices: %zu\n", scene.positions().size());
+        const Aabb& b = scene.bounds();
+        std::printf("  bounds: (%g, %g, %g) .. (%g, %g, %g)\n", b.lo.x, b.lo.y, b.lo.z, b.hi.x,
+                    b.hi.y, b.hi.z);
+        std::printf("  hash: %s\n", scene::hash_hex(scene.hash()).c_str());
+        std::printf("  load: %.3f s\n", seconds(load_start, build_start));
+        if (const auto* bvh = dynamic_cast<const tracer::BvhAccelerator*>(accelerator.get())) {
+            std::printf("bvh: %zu nodes, %zu leaves, depth %d, %.1f MiB, built in %.3f s\n",
+                        bvh->bvh().node_count(), bvh->bvh().leaf_count(), bvh->bvh().depth(),
+                        double(bvh->bvh().memory_bytes()) / (1 << 20),
+                        seconds(build_start, trace_start));
+        }
+        std::uint64_t tests = 0;
+        for (std::uint32_t t : primary.tests) tests += t;
+        const double rays = double(primary.ids.size());
+        std::printf("trace: %d x %d rays in %.3f s (%.2f Mrays/s), %.1f triangle tests per ray\n",
+                    width, height, seconds(trace_start, trace_end),
+                    rays / seconds(trace_start, trace_end) * 1e-6, double(tests) / rays);
+    }
+
+    tracer::Image image;
+    if (o.mode == "shade") {
+        image = tracer::shade_image(scene, camera, primary.ids);
+    } else if (o.mode == "ids") {
+        image = tracer::ids_image(width, height, primary.ids);
+    } else {
+        std::uint32_t max_tests = 0;
+        std::uint64_t sum = 0;
+        for (std::uint32_t t : primary.tests) {
+            max_tests = std::max(max_tests, t);
+            sum += t;
+        }
+        image = tracer::cost_image(width, height, primary.tests, max_tests);
+        std::printf(
+            "cost: triangle tests per pixel, colour scale 0 (dark) .. %u (bright), "
+            "mean %.1f\n",
+            max_tests, double(sum) / double(primary.tests.size()));
+    }
+    if (!o.ids_out.empty()) write_ids(o.ids_out, primary.ids);
+    try {
+        tracer::write_png(image, o.output);
+    } catch (...) {
+        // Both outputs or neither.
+        if (!o.ids_out.empty()) std::filesystem::remove(o.ids_out);
+        throw;
+    }
+    return 0;
+}
+
+}  // namespace
+
+Subcommand add_render_command(CLI::App& app) {
+    auto options = std::make_shared<RenderOptions>();
+    CLI::App* c = app.add_subcommand("render", "Render a scene from one viewpoint to a PNG");
+    c->add_option("scene", options->scene, "Scene (Wavefront OBJ)")->required();
+    c->add_option("--accel", options->accel, "Ray shooter: naive (every triangle) or bvh")
+        ->check(CLI::IsMember({"naive", "bvh"}))
+        ->capture_default_str();
+    c->add_option("--views", options->views, "Views file (px py pz dx dy dz ux uy uz fovy a line)");
+    c->add_option("--view", options->view_index, "Which view of the file, from 0")
+        ->capture_default_str();
+    c->add_option("--eye", options->eye, "Eye position x,y,z (instead of --views)");
+    c->add_option("--dir", options->dir, "View direction x,y,z");
+    c->add_option("--up", options->up, "Up vector x,y,z");
+    c->add_option("--fovy", options->fovy, "Vertical field of view in degrees, with --eye")
+        ->capture_default_str();
+    c->add_option("--size", options->size, "Image size WIDTHxHEIGHT")->capture_default_str();
+    c->add_option("--mode", options->mode,
+                  "shade: headlight Lambert; ids: a colour per triangle; cost: heat map of "
+                  "triangle tests per pixel")
+        ->check(CLI::IsMember({"shade", "ids", "cost"}))
+        ->capture_default_str();
+    c->add_option("-o,--output", options->output, "Output PNG")->required();
+    c->add_option("--ids-out", options->ids_out,
+                  "Also write the item image: W*H little-endian uint32, rows top to bottom, "
+                  "0xFFFFFFFF where the ray missed");
+    c->add_flag("--info", options->info, "Print the scene (with its hash), the BVH and timings");
+    c->add_option("--threads", options->threads, "Worker threads (default: all cores)")
+        ->check(CLI::Range(1, 1024));
+    return {c, [options, c] { return run_render(*options, *c); }};
+}
+
+}  // namespace rc5d::app

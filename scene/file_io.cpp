@@ -1,0 +1,105 @@
+#include "scene/file_io.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <system_error>
+
+#include "scene/error.h"
+
+namespace rc5d {
+
+namespace fs = std::filesystem;
+
+std::string read_file(const fs::path& path) {
+    const std::string name = path.string();
+    std::error_code ec;
+    const fs::file_status status = fs::status(path, ec);
+    if (!fs::exists(status)) throw_bad_input(name, "no such file");
+    if (fs::is_directory(status)) throw_bad_input(name, "is a directory, not a file");
+
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw_bad_input(name, std::string("cannot open: ") + std::strerror(errno));
+    std::string bytes;
+    in.seekg(0, std::ios::end);
+    const std::streamoff size = in.tellg();
+    if (size > 0) {
+        bytes.resize(static_cast<std::size_t>(size));
+        in.seekg(0, std::ios::beg);
+        in.read(bytes.data(), size);
+        if (in.gcount() != size) throw_bad_input(name, "the file changed size while being read");
+    } else {
+        // Not seekable (a pipe or a special file): read it in pieces.
+        in.clear();
+        in.seekg(0, std::ios::beg);
+        char buffer[1 << 16];
+        while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+            bytes.append(buffer, static_cast<std::size_t>(in.gcount()));
+        }
+    }
+    if (in.bad()) throw_bad_input(name, "read error");
+    return bytes;
+}
+
+void check_output_path(const fs::path& path) {
+    const std::string name = path.string();
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) throw_bad_input(name, "is a directory, not a file name");
+    const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
+    if (!fs::exists(parent, ec)) {
+        throw_bad_input(name, "folder '" + parent.string() + "' does not exist");
+    }
+    if (!fs::is_directory(parent, ec)) {
+        throw_bad_input(name, "'" + parent.string() + "' is not a folder");
+    }
+}
+
+namespace {
+
+// A name that no other writer in this or another process picks.
+fs::path temporary_name(const fs::path& path) {
+    static std::atomic<unsigned> counter{0};
+    fs::path tmp = path;
+    tmp += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
+    return tmp;
+}
+
+[[noreturn]] void fail_write(const fs::path& path, const fs::path& tmp, int fd, int error) {
+    if (fd >= 0) ::close(fd);
+    ::unlink(tmp.c_str());
+    throw_failure(path.string(), std::string("cannot write: ") + std::strerror(error));
+}
+
+}  // namespace
+
+void write_file_atomic(const fs::path& path, std::span<const std::byte> bytes) {
+    const fs::path tmp = temporary_name(path);
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd < 0) throw_failure(path.string(), std::string("cannot create: ") + std::strerror(errno));
+    const auto* data = reinterpret_cast<const char*>(bytes.data());
+    std::size_t left = bytes.size();
+    while (left > 0) {
+        const ssize_t written = ::write(fd, data, left);
+        if (written < 0) {
+            if (errno == EINTR) continue;
+            fail_write(path, tmp, fd, errno);
+        }
+        data += written;
+        left -= static_cast<std::size_t>(written);
+    }
+    // On disk before the rename, so that a crash leaves the old file or
+    // the whole new one.
+    if (::fsync(fd) != 0 && errno != EINVAL) fail_write(path, tmp, fd, errno);
+    if (::close(fd) != 0) fail_write(path, tmp, -1, errno);
+    if (::rename(tmp.c_str(), path.c_str()) != 0) fail_write(path, tmp, -1, errno);
+}
+
+void write_file_atomic(const fs::path& path, std::string_view text) {
+    write_file_atomic(path, std::as_bytes(std::span(text.data(), text.size())));
+}
+
+}  // namespace rc5d

@@ -1,0 +1,41 @@
+# GoogleTest suite: one binary per module, registered with CTest.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Tests that read ../shared/scenes find them here; they skip with a visible
+# message when the folder is absent (the project must run without it).
+add_library(rc5d_test_support INTERFACE)
+target_compile_definitions(rc5d_test_support INTERFACE
+    RC5D_SCENES_DIR="${RC5D_SCENES_DIR}")
+target_include_directories(rc5d_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(rc5d_test_support INTERFACE rc5d_options GTest::gtest GTest::gtest_main)
+
+function(rc5d_add_test_binary name)
+    add_executable(${name} ${ARGN})
+    target_link_libraries(${name} PRIVATE rc5d_test_support)
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
+                         PROPERTIES ENVIRONMENT "RC5D_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+endfunction()
+
+rc5d_add_test_binary(scene_tests
+    scene/obj_test.cpp
+    scene/rooms_test.cpp
+    scene/scene_test.cpp
+    scene/views_test.cpp)
+target_link_libraries(scene_tests PRIVATE rc5d_scene)
+
+rc5d_add_test_binary(tracer_tests
+    tracer/bvh_test.cpp
+    tracer/watertight_test.cpp)
+target_link_libraries(tracer_tests PRIVATE rc5d_tracer)
+
+# The command line as a process.
+rc5d_add_test_binary(app_tests app/cli_test.cpp)
+target_compile_definitions(app_tests PRIVATE RC5D_CPU_EXE="$<TARGET_FILE:rc5d-cpu>")
+add_dependencies(app_tests rc5d-cpu)
+
+# The long checks, opt-in: -DRC5D_LONG_TESTS=ON.
+if(RC5D_LONG_TESTS)
+    rc5d_add_test_binary(long_checks tracer/bvh_long_check.cpp)
+    target_link_libraries(long_checks PRIVATE rc5d_tracer)
+endif()

@@ -1,0 +1,87 @@
+// The exact reference: a bounding volume hierarchy over the scene's
+// triangles, built with the binned surface area heuristic, traversed in
+// order (nearer child first) with early exit, using the watertight test.
+//
+// It must give the same answer as testing every triangle (naive.h), to the
+// bit, for every ray: the nearest (t, id) in lexicographic order does not
+// depend on the order triangles are tested in, and the traversal never culls
+// a box that could hold a hit (boxes are padded for the rounding of the
+// triangle test, and the slab test is conservative, after Ize 2013, "Robust
+// BVH Ray Traversal").
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "scene/aabb.h"
+#include "scene/ray.h"
+#include "scene/scene.h"
+#include "tracer/hit.h"
+
+namespace rc5d::tracer {
+
+struct BvhConfig {
+    // Bins per axis for the surface area heuristic, 2..64.
+    int bins = 16;
+    // Triangles per leaf at most; the SAH stops earlier when splitting
+    // costs more than it saves. 1..15.
+    int max_leaf_size = 8;
+    // SAH cost of visiting a node, relative to one triangle test.
+    float traversal_cost = 1.0f;
+    // Subtrees with fewer triangles than this are built by one task.
+    int parallel_grain = 4096;
+};
+
+class Bvh {
+public:
+    // Degenerate triangles are left out: nothing reports them as hit.
+    // The same tree results for any number of threads.
+    explicit Bvh(const scene::Scene& scene, const BvhConfig& config = {});
+
+    // The nearest hit in [ray.tmin, ray.tmax], or no hit. `stats` counts
+    // the triangle tests and node visits when given.
+    [[nodiscard]] Hit closest_hit(const Ray& ray, RayStats* stats = nullptr) const;
+    // Whether anything is hit in [ray.tmin, ray.tmax]: stops at the first.
+    [[nodiscard]] bool any_hit(const Ray& ray, RayStats* stats = nullptr) const;
+
+    [[nodiscard]] std::size_t node_count() const { return nodes_.size(); }
+    [[nodiscard]] std::size_t leaf_count() const { return leaf_count_; }
+    [[nodiscard]] int depth() const { return depth_; }
+    [[nodiscard]] std::size_t triangle_count() const { return triangles_.size(); }
+    [[nodiscard]] std::size_t memory_bytes() const;
+    [[nodiscard]] const Aabb& bounds() const { return root_bounds_; }
+    // A hash of the whole structure: equal hashes mean equal trees.
+    [[nodiscard]] std::uint64_t structure_hash() const;
+
+    // A child reference: an inner node's index, or a leaf (the top bit set,
+    // then 27 bits of first triangle and 4 bits of count; count 0 is an
+    // empty slot).
+    using NodeRef = std::uint32_t;
+
+    // Four children a node: the binary SAH tree collapsed, so that one
+    // visit tests four boxes at once (simd4.h). Unused slots have empty
+    // boxes, which no ray hits.
+    struct Node {
+        // [axis][0: lo, 1: hi][child]
+        float bounds[3][2][4];
+        NodeRef child[4];
+    };
+    // A triangle as the leaves store it: corners copied, id kept.
+    struct LeafTriangle {
+        glm::vec3 a, b, c;
+        std::uint32_t id;
+    };
+
+private:
+    std::vector<Node> nodes_;
+    std::vector<LeafTriangle> triangles_;
+    NodeRef root_ = 0;
+    Aabb root_bounds_;
+    std::size_t leaf_count_ = 0;
+    int depth_ = 0;
+};
+
+}  // namespace rc5d::tracer

@@ -1,0 +1,41 @@
+#include "tracer/naive.h"
+
+#include "tracer/watertight.h"
+
+namespace rc5d::tracer {
+
+Hit naive_closest_hit(const scene::Scene& scene, const Ray& ray, RayStats* stats) {
+    const WatertightRay wray(ray);
+    Hit best;
+    float tmax = ray.tmax;
+    std::uint64_t tests = 0;
+    for (std::uint32_t id = 0; id < scene.triangle_count(); ++id) {
+        if (scene.is_degenerate(id)) continue;
+        ++tests;
+        const auto v = scene.vertices(id);
+        float t, u, w;
+        if (intersect_watertight(wray, v[0], v[1], v[2], tmax, t, u, w) && best.loses_to(t, id)) {
+            best = Hit{id, t, u, w};
+            tmax = t;
+        }
+    }
+    if (stats != nullptr) stats->triangle_tests += tests;
+    return best;
+}
+
+bool naive_any_hit(const scene::Scene& scene, const Ray& ray, RayStats* stats) {
+    const WatertightRay wray(ray);
+    std::uint64_t tests = 0;
+    bool hit = false;
+    for (std::uint32_t id = 0; id < scene.triangle_count() && !hit; ++id) {
+        if (scene.is_degenerate(id)) continue;
+        ++tests;
+        const auto v = scene.vertices(id);
+        float t, u, w;
+        hit = intersect_watertight(wray, v[0], v[1], v[2], ray.tmax, t, u, w);
+    }
+    if (stats != nullptr) stats->triangle_tests += tests;
+    return hit;
+}
+
+}  // namespace rc5d::tracer

@@ -1,0 +1,83 @@
+// Watertight ray/triangle intersection (Woop, Benthin and Wald 2013,
+// "Watertight Ray/Triangle Intersection", JCGT 2(1)).
+//
+// The ray is sheared so that it runs along +z through the origin; the 2D
+// edge functions of the sheared triangle then decide the hit. An edge shared
+// by two triangles gets the same edge function (with opposite sign) in both,
+// so a ray through the edge hits at least one of them: no ray slips between
+// the triangles of a closed mesh. When an edge function is exactly zero it
+// is recomputed in double, where the product of two floats is exact, so the
+// sign is right even then. No back-face culling: rays hit both sides.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include <glm/vec3.hpp>
+
+#include "scene/ray.h"
+
+namespace rc5d::tracer {
+
+// The per-ray part of the test, computed once per ray.
+struct WatertightRay {
+    glm::vec3 org;
+    int kx, ky, kz;  // kz: the axis of largest |dir|; kx, ky keep the winding
+    float sx, sy, sz;
+    float tmin;
+
+    explicit WatertightRay(const Ray& ray) : org(ray.org), tmin(ray.tmin) {
+        const glm::vec3 a(std::abs(ray.dir.x), std::abs(ray.dir.y), std::abs(ray.dir.z));
+        kz = (a.x >= a.y && a.x >= a.z) ? 0 : (a.y >= a.z ? 1 : 2);
+        kx = kz == 2 ? 0 : kz + 1;
+        ky = kx == 2 ? 0 : kx + 1;
+        if (ray.dir[kz] < 0.0f) {
+            const int swap = kx;
+            kx = ky;
+            ky = swap;
+        }
+        sx = ray.dir[kx] / ray.dir[kz];
+        sy = ray.dir[ky] / ray.dir[kz];
+        sz = 1.0f / ray.dir[kz];
+    }
+};
+
+// Tests the triangle (a, b, c) against the ray for tmin <= t <= tmax. On a
+// hit, writes t and the barycentrics of b and c and returns true.
+inline bool intersect_watertight(const WatertightRay& r, const glm::vec3& a, const glm::vec3& b,
+                                 const glm::vec3& c, float tmax, float& t_out, float& u_out,
+                                 float& v_out) {
+    const glm::vec3 A = a - r.org;
+    const glm::vec3 B = b - r.org;
+    const glm::vec3 C = c - r.org;
+    const float ax = A[r.kx] - r.sx * A[r.kz];
+    const float ay = A[r.ky] - r.sy * A[r.kz];
+    const float bx = B[r.kx] - r.sx * B[r.kz];
+    const float by = B[r.ky] - r.sy * B[r.kz];
+    const float cx = C[r.kx] - r.sx * C[r.kz];
+    const float cy = C[r.ky] - r.sy * C[r.kz];
+
+    float u = cx * by - cy * bx;
+    float v = ax * cy - ay * cx;
+    float w = bx * ay - by * ax;
+    if (u == 0.0f || v == 0.0f || w == 0.0f) [[unlikely]] {
+        u = float(double(cx) * double(by) - double(cy) * double(bx));
+        v = float(double(ax) * double(cy) - double(ay) * double(cx));
+        w = float(double(bx) * double(ay) - double(by) * double(ax));
+    }
+    if ((u < 0.0f || v < 0.0f || w < 0.0f) && (u > 0.0f || v > 0.0f || w > 0.0f)) return false;
+    const float det = u + v + w;
+    if (det == 0.0f) return false;
+
+    const float az = r.sz * A[r.kz];
+    const float bz = r.sz * B[r.kz];
+    const float cz = r.sz * C[r.kz];
+    const float t = (u * az + v * bz + w * cz) / det;
+    if (!(t >= r.tmin && t <= tmax)) return false;
+    t_out = t;
+    u_out = v / det;
+    v_out = w / det;
+    return true;
+}
+
+}  // namespace rc5d::tracer
