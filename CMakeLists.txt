@@ -14,6 +14,7 @@ endif()
 option(RC5D_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(RC5D_BUILD_TESTS "Build the GoogleTest suite" ${PROJECT_IS_TOP_LEVEL})
 option(RC5D_BUILD_BENCH "Build the Google Benchmark cases" ${PROJECT_IS_TOP_LEVEL})
+option(RC5D_DEBUG_CHECKS "Turn RC5D_DCHECKs on (the debug and asan presets do)" OFF)
 option(RC5D_LONG_TESTS "Register the long checks (a million BVH rays and more) with CTest" OFF)
 set(RC5D_SCENES_DIR "${PROJECT_SOURCE_DIR}/../shared/scenes" CACHE PATH
     "Folder with the shared third-party test scenes (tests skip them when absent)")
@@ -26,6 +27,7 @@ target_compile_options(rc5d_options INTERFACE
     # compiler fused a multiply and an add (DESIGN.md, Determinism).
     -ffp-contract=off
     $<$<BOOL:${RC5D_WERROR}>:-Werror>)
+target_compile_definitions(rc5d_options INTERFACE $<$<BOOL:${RC5D_DEBUG_CHECKS}>:RC5D_DEBUG_CHECKS>)
 target_include_directories(rc5d_options INTERFACE ${PROJECT_SOURCE_DIR})
 
 # Dependencies (Debian packages, installed by scripts/setup.sh) ---------------
@@ -41,6 +43,7 @@ find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
 
 # Modules, in DESIGN.md's data-flow order: each depends only on those above it.
 add_subdirectory(scene)
+add_subdirectory(raster)
 add_subdirectory(tracer)
 add_subdirectory(app)
 

@@ -4,5 +4,5 @@ add_executable(rc5d-cpu
     gen_command.cpp
     main.cpp
     render_command.cpp)
-target_link_libraries(rc5d-cpu PRIVATE rc5d_tracer CLI11::CLI11)
+target_link_libraries(rc5d-cpu PRIVATE rc5d_raster rc5d_tracer CLI11::CLI11)
 set_target_properties(rc5d-cpu PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

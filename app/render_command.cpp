@@ -1,7 +1,8 @@
 // rc5d-cpu render: a picture of a scene from one viewpoint, by any of the
-// ray shooters (and, later, the rasteriser and the 5D tree).
+// ray shooters or by the item-buffer rasteriser (and, later, the 5D tree).
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +10,8 @@
 #include <optional>
 
 #include "app/cli.h"
+#include "raster/renderer.h"
+#include "raster/view.h"
 #include "scene/camera.h"
 #include "scene/error.h"
 #include "scene/file_io.h"
@@ -24,6 +27,7 @@ namespace {
 struct RenderOptions {
     std::string scene;
     std::string accel = "bvh";
+    std::string backend = "soft";
     std::string views;
     int view_index = 0;
     std::string eye, dir, up;
@@ -65,6 +69,20 @@ scene::Viewpoint choose_viewpoint(const RenderOptions& o, CLI::App& command) {
     return views[static_cast<std::size_t>(o.view_index)];
 }
 
+// The rasteriser's view of the camera's picture: depth from close to the eye
+// to past the farthest corner of the scene.
+raster::View camera_view_of_scene(const scene::PinholeCamera& camera, const scene::Scene& scene) {
+    double far = 0.0;
+    const Aabb& b = scene.bounds();
+    for (int corner = 0; corner < 8; ++corner) {
+        const glm::dvec3 p(corner & 1 ? b.hi.x : b.lo.x, corner & 2 ? b.hi.y : b.lo.y,
+                           corner & 4 ? b.hi.z : b.lo.z);
+        far = std::max(far, glm::dot(p - camera.eye(), camera.forward()));
+    }
+    far = std::max(far * 1.01, 1e-30);
+    return raster::camera_view(camera, far * 1e-5, far);
+}
+
 void write_ids(const std::filesystem::path& path, std::span<const std::uint32_t> ids) {
     // Little-endian uint32 (the machine's order: scene.cpp asserts it).
     write_file_atomic(path, std::as_bytes(ids));
@@ -80,6 +98,16 @@ int run_render(const RenderOptions& o, CLI::App& command) {
     if (command.count("--fovy") > 0 && command.count("--eye") == 0) {
         throw_bad_input("--fovy", "applies to --eye only; a views file has its own");
     }
+    const bool use_raster = o.accel == "raster";
+    if (use_raster && o.mode == "cost") {
+        throw_bad_input("--mode cost", "counts triangle tests of rays: use --accel naive or bvh");
+    }
+    if (!use_raster && command.count("--backend") > 0) {
+        throw_bad_input("--backend", "applies to --accel raster only");
+    }
+    // Before the scene is loaded: an unknown or missing backend fails fast.
+    std::unique_ptr<raster::Renderer> renderer;
+    if (use_raster) renderer = raster::make_renderer(o.backend);
     const scene::Viewpoint view = choose_viewpoint(o, command);
     check_output_path(o.output);
     if (!o.ids_out.empty()) check_output_path(o.ids_out);
@@ -88,7 +116,10 @@ int run_render(const RenderOptions& o, CLI::App& command) {
     const scene::Scene scene = scene::load_obj(o.scene);
     const auto build_start = std::chrono::steady_clock::now();
     std::unique_ptr<tracer::Accelerator> accelerator;
-    if (o.accel == "naive") {
+    std::optional<raster::ItemSet> items;
+    if (use_raster) {
+        items.emplace(scene);
+    } else if (o.accel == "naive") {
         accelerator = std::make_unique<tracer::NaiveAccelerator>(scene);
     } else {
         accelerator = std::make_unique<tracer::BvhAccelerator>(scene);
@@ -96,7 +127,13 @@ int run_render(const RenderOptions& o, CLI::App& command) {
     const auto trace_start = std::chrono::steady_clock::now();
     const scene::PinholeCamera camera(view, width, height);
     tracer::PrimaryImage primary;
-    {
+    if (use_raster) {
+        raster::ItemBuffer buffer;
+        renderer->render(*items, camera_view_of_scene(camera, scene), buffer);
+        primary.width = width;
+        primary.height = height;
+        primary.ids = std::move(buffer.ids);
+    } else {
         Progress progress("render: rows");
         primary = tracer::trace_primary(
             *accelerator, camera,
@@ -121,12 +158,19 @@ int run_render(const RenderOptions& o, CLI::App& command) {
                         double(bvh->bvh().memory_bytes()) / (1 << 20),
                         seconds(build_start, trace_start));
         }
-        std::uint64_t tests = 0;
-        for (std::uint32_t t : primary.tests) tests += t;
-        const double rays = double(primary.ids.size());
-        std::printf("trace: %d x %d rays in %.3f s (%.2f Mrays/s), %.1f triangle tests per ray\n",
-                    width, height, seconds(trace_start, trace_end),
-                    rays / seconds(trace_start, trace_end) * 1e-6, double(tests) / rays);
+        if (use_raster) {
+            std::printf("raster: %s, %d x %d in %.3f s\n", renderer->name().data(), width, height,
+                        seconds(trace_start, trace_end));
+        } else {
+            std::uint64_t tests = 0;
+            for (std::uint32_t t : primary.tests) tests += t;
+            const double rays = double(primary.ids.size());
+            std::printf(
+                "trace: %d x %d rays in %.3f s (%.2f Mrays/s), %.1f triangle tests per "
+                "ray\n",
+                width, height, seconds(trace_start, trace_end),
+                rays / seconds(trace_start, trace_end) * 1e-6, double(tests) / rays);
+        }
     }
 
     tracer::Image image;
@@ -164,8 +208,13 @@ Subcommand add_render_command(CLI::App& app) {
     auto options = std::make_shared<RenderOptions>();
     CLI::App* c = app.add_subcommand("render", "Render a scene from one viewpoint to a PNG");
     c->add_option("scene", options->scene, "Scene (Wavefront OBJ)")->required();
-    c->add_option("--accel", options->accel, "Ray shooter: naive (every triangle) or bvh")
-        ->check(CLI::IsMember({"naive", "bvh"}))
+    c->add_option("--accel", options->accel,
+                  "naive (every triangle for every ray), bvh, or raster (the item-buffer "
+                  "rasteriser, see --backend)")
+        ->check(CLI::IsMember({"naive", "bvh", "raster"}))
+        ->capture_default_str();
+    c->add_option("--backend", options->backend, "Rasteriser for --accel raster: soft or osmesa")
+        ->check(CLI::IsMember({"soft", "osmesa"}))
         ->capture_default_str();
     c->add_option("--views", options->views, "Views file (px py pz dx dy dz ux uy uz fovy a line)");
     c->add_option("--view", options->view_index, "Which view of the file, from 0")

@@ -13,4 +13,3 @@ add_library(rc5d_scene
 target_link_libraries(rc5d_scene
     PUBLIC rc5d_options glm::glm
     PRIVATE tinyobjloader::tinyobjloader PkgConfig::XXHASH)
-target_compile_definitions(rc5d_scene PUBLIC $<$<CONFIG:Debug>:RC5D_DEBUG_CHECKS>)

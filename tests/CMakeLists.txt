@@ -39,3 +39,9 @@ if(RC5D_LONG_TESTS)
     rc5d_add_test_binary(long_checks tracer/bvh_long_check.cpp)
     target_link_libraries(long_checks PRIVATE rc5d_tracer)
 endif()
+
+rc5d_add_test_binary(raster_tests
+    raster/comparison_test.cpp
+    raster/soft_renderer_test.cpp
+    raster/view_test.cpp)
+target_link_libraries(raster_tests PRIVATE rc5d_raster rc5d_tracer)

@@ -1,0 +1,28 @@
+# raster/: item-buffer renderers. SoftRenderer (ours: deterministic, SIMD
+# through Highway with run-time dispatch) and, where libosmesa6-dev is
+# found, OsmesaRenderer (the same requests through OpenGL).
+find_package(hwy REQUIRED)
+pkg_check_modules(OSMESA QUIET IMPORTED_TARGET osmesa)
+
+add_library(rc5d_raster
+    detail/soft_common.cpp
+    detail/soft_kernels.cpp
+    item_buffer.cpp
+    item_set.cpp
+    renderer.cpp
+    soft_renderer.cpp
+    view.cpp)
+target_link_libraries(rc5d_raster PUBLIC rc5d_scene PRIVATE hwy::hwy)
+# Every instruction set Highway can target here, the scalar emulation
+# (EMU128) included, so that tests can hold each against the others.
+set_source_files_properties(detail/soft_kernels.cpp PROPERTIES
+    COMPILE_DEFINITIONS HWY_COMPILE_ALL_ATTAINABLE)
+
+if(OSMESA_FOUND)
+    message(STATUS "OSMesa ${OSMESA_VERSION} found: the osmesa backend is built")
+    target_sources(rc5d_raster PRIVATE gl_item_drawer.cpp osmesa_context.cpp osmesa_renderer.cpp)
+    target_link_libraries(rc5d_raster PRIVATE PkgConfig::OSMESA)
+    target_compile_definitions(rc5d_raster PUBLIC RC5D_HAVE_OSMESA)
+else()
+    message(STATUS "OSMesa not found: no osmesa backend (apt install libosmesa6-dev)")
+endif()

@@ -1,0 +1,170 @@
+#include "raster/detail/soft_common.h"
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+
+#include "scene/check.h"
+
+namespace rc5d::raster::detail {
+
+ViewConstants::ViewConstants(const View& view) : width(view.width), height(view.height) {
+    const glm::dmat4& clip = view.world_to_clip;  // clip[column][row]
+    for (int c = 0; c < 4; ++c) {
+        m[0][c] = static_cast<float>(clip[c][0]);
+        m[1][c] = static_cast<float>(clip[c][1]);
+        m[2][c] = static_cast<float>(0.5 * (clip[c][3] - clip[c][2]));
+        m[3][c] = static_cast<float>(clip[c][3]);
+    }
+    half_width = 0.5f * float(width);
+    half_height = 0.5f * float(height);
+    guard_x = 1.0f + 2.0f * kGuardBand / float(width);
+    guard_y = 1.0f + 2.0f * kGuardBand / float(height);
+}
+
+namespace {
+
+std::int64_t floor_div_256(std::int64_t c) { return c >> kSubpixelBits; }  // arithmetic
+std::int64_t ceil_div_256(std::int64_t c) { return (c + (kSubpixelScale - 1)) >> kSubpixelBits; }
+
+bool fits_int32(std::int64_t v) {
+    return v >= std::numeric_limits<std::int32_t>::min() &&
+           v <= std::numeric_limits<std::int32_t>::max();
+}
+
+}  // namespace
+
+bool setup_triangle(const SnappedVertex (&in)[3], int width, int height, std::int32_t local,
+                    TriangleSetup& out, const SnappedVertex (*plane)[3]) {
+    SnappedVertex v[3] = {in[0], in[1], in[2]};
+    std::int64_t area = area2(v);
+    if (area == 0) return false;
+    if (area < 0) {
+        std::swap(v[1], v[2]);
+        area = -area;
+    }
+    const std::int32_t min_x = std::min({v[0].x, v[1].x, v[2].x});
+    const std::int32_t max_x = std::max({v[0].x, v[1].x, v[2].x});
+    const std::int32_t min_y = std::min({v[0].y, v[1].y, v[2].y});
+    const std::int32_t max_y = std::max({v[0].y, v[1].y, v[2].y});
+    out.i0 = std::max<int>(0, static_cast<int>(ceil_div_256(min_x)));
+    out.i1 = std::min<int>(width - 1, static_cast<int>(floor_div_256(max_x)));
+    out.j0 = std::max<int>(0, static_cast<int>(ceil_div_256(min_y)));
+    out.j1 = std::min<int>(height - 1, static_cast<int>(floor_div_256(max_y)));
+    if (out.i0 > out.i1 || out.j0 > out.j1) return false;
+
+    // Corners are ordered with positive area, which in rows-down window
+    // space is clockwise on screen: the interior is to the right of each
+    // edge. Top edges are horizontal going right; left edges go up.
+    out.fits_int32 = true;
+    for (int k = 0; k < 3; ++k) {
+        const SnappedVertex& a = v[k];
+        const SnappedVertex& b = v[(k + 1) % 3];
+        const std::int64_t dx = std::int64_t{b.x} - a.x;
+        const std::int64_t dy = std::int64_t{b.y} - a.y;
+        const bool top_left = (dy == 0 && dx > 0) || dy < 0;
+        const std::int64_t c = dx * a.y - dy * a.x;
+        const std::int64_t threshold = top_left ? ceil_div_256(c) : floor_div_256(c) + 1;
+        out.f[k] = dx * out.j0 - dy * out.i0 - threshold;
+        out.step_x[k] = -dy;
+        out.step_y[k] = dx;
+        const std::int64_t wide = out.step_x[k] * (out.i1 - out.i0);
+        const std::int64_t tall = out.step_y[k] * (out.j1 - out.j0);
+        out.fits_int32 = out.fits_int32 && fits_int32(out.f[k]) && fits_int32(out.f[k] + wide) &&
+                         fits_int32(out.f[k] + tall) && fits_int32(out.f[k] + wide + tall);
+    }
+
+    // The depth plane through the snapped corners (of `plane` when given).
+    const SnappedVertex(&p)[3] = plane != nullptr ? *plane : v;
+    const double x1 = double(p[1].x) - p[0].x, y1 = double(p[1].y) - p[0].y;
+    const double x2 = double(p[2].x) - p[0].x, y2 = double(p[2].y) - p[0].y;
+    const double d1 = double(p[1].d) - p[0].d, d2 = double(p[2].d) - p[0].d;
+    const double plane_area = double(area2(p));
+    const double a = (d1 * y2 - d2 * y1) / plane_area;
+    const double b = (x1 * d2 - x2 * d1) / plane_area;
+    out.d_origin = static_cast<float>(p[0].d + a * (double(out.i0) * kSubpixelScale - p[0].x) +
+                                      b * (double(out.j0) * kSubpixelScale - p[0].y));
+    out.d_dx = static_cast<float>(a * kSubpixelScale);
+    out.d_dy = static_cast<float>(b * kSubpixelScale);
+    out.local = local;
+    return true;
+}
+
+void Framebuffer::reset(int w, int h) {
+    width = w;
+    height = h;
+    const std::size_t pixels = std::size_t(w) * std::size_t(h) + kPadding;
+    depth_bits.assign(pixels, kEmptyDepth);
+    local.assign(pixels, kEmptyLocal);
+}
+
+void rasterize_scalar(const TriangleSetup& t, Framebuffer& fb) {
+    for (int j = t.j0; j <= t.j1; ++j) {
+        const std::size_t row = std::size_t(j) * std::size_t(fb.width);
+        for (int i = t.i0; i <= t.i1; ++i) {
+            bool inside = true;
+            for (int k = 0; k < 3; ++k) {
+                const std::int64_t f = t.f[k] + t.step_x[k] * (i - t.i0) + t.step_y[k] * (j - t.j0);
+                inside = inside && f >= 0;
+            }
+            if (!inside) continue;
+            float d = plane_depth(t, i - t.i0, j - t.j0);
+            if (!(d >= 0.0f)) continue;
+            d = (d < 1.0f ? d : 1.0f) + 0.0f;
+            const std::int32_t bits = std::bit_cast<std::int32_t>(d);
+            const std::size_t p = row + std::size_t(i);
+            if (bits > fb.depth_bits[p] || (bits == fb.depth_bits[p] && t.local < fb.local[p])) {
+                fb.depth_bits[p] = bits;
+                fb.local[p] = t.local;
+            }
+        }
+    }
+}
+
+void render_reference(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
+                      std::span<const std::uint32_t> order) {
+    for (std::size_t n = 0; n < items.size(); ++n) {
+        const std::size_t k = order.empty() ? n : order[n];
+        ClipVertex corners[3];
+        unsigned codes[3];
+        for (int c = 0; c < 3; ++c) {
+            corners[c] =
+                to_clip(vc, items.corner(c, 0)[k], items.corner(c, 1)[k], items.corner(c, 2)[k]);
+            codes[c] = outcode(vc, corners[c]);
+        }
+        const auto local = static_cast<std::int32_t>(k);
+        switch (route(codes[0], codes[1], codes[2])) {
+            case Route::kCulled:
+                break;
+            case Route::kFast: {
+                const SnappedVertex snapped[3] = {project(vc, corners[0]), project(vc, corners[1]),
+                                                  project(vc, corners[2])};
+                TriangleSetup setup;
+                if (setup_triangle(snapped, vc.width, vc.height, local, setup)) {
+                    rasterize_scalar(setup, fb);
+                }
+                break;
+            }
+            case Route::kClip:
+                clip_and_draw(vc, corners, local,
+                              [&](const TriangleSetup& setup) { rasterize_scalar(setup, fb); });
+                break;
+        }
+    }
+}
+
+void resolve(const Framebuffer& fb, const ItemSet& items, ItemBuffer& out) {
+    out.width = fb.width;
+    out.height = fb.height;
+    const std::size_t pixels = std::size_t(fb.width) * std::size_t(fb.height);
+    out.ids.resize(pixels);
+    out.depth.resize(pixels);
+    const std::span<const std::uint32_t> ids = items.ids();
+    for (std::size_t p = 0; p < pixels; ++p) {
+        const bool empty = fb.local[p] == Framebuffer::kEmptyLocal;
+        out.ids[p] = empty ? kNoItem : ids[std::size_t(fb.local[p])];
+        out.depth[p] = empty ? 1.0f : 1.0f - std::bit_cast<float>(fb.depth_bits[p]);
+    }
+}
+
+}  // namespace rc5d::raster::detail

@@ -1,0 +1,208 @@
+// Internal to SoftRenderer: the pieces shared by its SIMD kernels
+// (soft_kernels.cpp, one copy per instruction set) and its scalar reference
+// path (soft_reference.cpp). Every float operation that decides visibility is
+// written out in one fixed order, as a separate multiply and add, so that
+// scalar and SIMD code compute the same bits.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <vector>
+
+#include "raster/item_buffer.h"
+#include "raster/item_set.h"
+#include "raster/view.h"
+
+namespace rc5d::raster::detail {
+
+// Subpixel bits of snapped vertex positions (llvmpipe's FIXED_ORDER).
+inline constexpr int kSubpixelBits = 8;
+inline constexpr int kSubpixelScale = 1 << kSubpixelBits;
+// Window x and y stay within [-kGuardBand, size + kGuardBand] without
+// clipping: snapped positions are then below 2^22 in magnitude, where
+// rounding by the 1.5 * 2^23 trick is exact round-to-nearest-even.
+inline constexpr float kGuardBand = 8192.0f;
+inline constexpr float kRoundMagic = 12582912.0f;  // 1.5 * 2^23
+
+// The float constants of a view, the same for every path.
+//
+// Depth is kept reversed: e = (w - z) / 2 as its own row of the matrix, and
+// the depth value e / w = 1 - window depth, 1 at the near plane and 0 at the
+// far one. With a perspective view most of the scene has window depth near
+// 1, where a float resolves only 2^-24; 1 minus it is near 0, where floats
+// are dense, and the row is formed in double, so nothing cancels.
+struct ViewConstants {
+    float m[4][4];  // rows x, y, e, w of the clip transform, m[row][column]
+    float half_width, half_height;
+    float guard_x, guard_y;  // |x| <= guard_x * w keeps x inside the guard band
+    int width, height;
+
+    explicit ViewConstants(const View& view);
+};
+
+// Clip coordinates of a point (with e in place of z): each row as
+// ((m0 x + m1 y) + m2 z) + m3.
+struct ClipVertex {
+    float x, y, e, w;
+};
+
+inline ClipVertex to_clip(const ViewConstants& vc, float x, float y, float z) {
+    ClipVertex c;
+    float* out[4] = {&c.x, &c.y, &c.e, &c.w};
+    for (int r = 0; r < 4; ++r) {
+        const float p = vc.m[r][0] * x;
+        const float q = vc.m[r][1] * y;
+        const float s = vc.m[r][2] * z;
+        *out[r] = ((p + q) + s) + vc.m[r][3];
+    }
+    return c;
+}
+
+// Round to nearest, ties to even, for |v| < 2^22: the addition rounds.
+inline float round_even(float v) {
+    const float big = v + kRoundMagic;
+    return big - kRoundMagic;
+}
+
+// A vertex in window space: x, y in 1/256 pixel with pixel (i, j)'s centre at
+// (256 i, 256 j), rows down; d the reversed depth e / w (1 near, 0 far).
+struct SnappedVertex {
+    std::int32_t x, y;
+    float d;
+};
+
+// Perspective divide, viewport, snapping: x_w = ndc * half + half, then
+// (x_w - 0.5) * 256 rounded; rows run down, so y uses -ndc.
+inline SnappedVertex project(const ViewConstants& vc, const ClipVertex& c) {
+    const float nx = c.x / c.w;
+    const float ny = c.y / c.w;
+    const float wx = nx * vc.half_width + vc.half_width;
+    const float wy = (-ny) * vc.half_height + vc.half_height;
+    SnappedVertex s;
+    s.x = static_cast<std::int32_t>(round_even((wx - 0.5f) * float(kSubpixelScale)));
+    s.y = static_cast<std::int32_t>(round_even((wy - 0.5f) * float(kSubpixelScale)));
+    s.d = c.e / c.w;
+    return s;
+}
+
+// Outcode bits: which side of which clip plane a vertex lies on.
+enum Outcode : unsigned {
+    kLeft = 1,
+    kRight = 2,
+    kBottom = 4,
+    kTop = 8,
+    kNear = 16,
+    kFar = 32,
+    kGuard = 64,  // outside the guard band in x or y
+};
+
+inline unsigned outcode(const ViewConstants& vc, const ClipVertex& c) {
+    unsigned code = 0;
+    if (c.x < -c.w) code |= kLeft;
+    if (c.x > c.w) code |= kRight;
+    if (c.y < -c.w) code |= kBottom;
+    if (c.y > c.w) code |= kTop;
+    if (c.e > c.w) code |= kNear;  // z < -w
+    if (c.e < 0.0f) code |= kFar;  // z > w
+    const float gx = vc.guard_x * c.w, gy = vc.guard_y * c.w;
+    if (c.x > gx || c.x < -gx || c.y > gy || c.y < -gy) code |= kGuard;
+    return code;
+}
+
+// What the per-triangle front end decides.
+enum class Route : std::uint8_t { kCulled, kFast, kClip };
+
+inline Route route(unsigned c0, unsigned c1, unsigned c2) {
+    if ((c0 & c1 & c2 & (kLeft | kRight | kBottom | kTop | kNear | kFar)) != 0) {
+        return Route::kCulled;
+    }
+    if (((c0 | c1 | c2) & (kNear | kGuard)) != 0) return Route::kClip;
+    return Route::kFast;
+}
+
+// A triangle ready to rasterise: its pixel bounding box, edge functions and
+// depth plane, all exact integers or fixed-order floats.
+//
+// Edge k runs from a to b (after ordering the corners so the area is
+// positive); a pixel centre P = 256 (i, j) is inside when
+//   E(P) = dX (P.y - a.y) - dY (P.x - a.x) >= 0 on top-left edges, > 0 on
+// the others (the fill rule). With D(i, j) = dX j - dY i and
+// C = dX a.y - dY a.x, E = 256 D - C, so the test is D >= T with
+// T = ceil(C / 256) or floor(C / 256) + 1: F = D - T >= 0, stepping by -dY
+// per column and dX per row.
+struct TriangleSetup {
+    int i0, i1, j0, j1;      // inclusive pixel bounds, inside the viewport
+    std::int64_t f[3];       // F at (i0, j0)
+    std::int64_t step_x[3];  // F(i + 1, j) - F(i, j)
+    std::int64_t step_y[3];  // F(i, j + 1) - F(i, j)
+    bool fits_int32;         // F fits in int32 everywhere in the box
+    float d_origin;          // reversed depth at (i0, j0)
+    float d_dx, d_dy;        // its steps per pixel
+    std::int32_t local;      // index into the ItemSet (id order)
+};
+
+// Sets up a snapped triangle; false when it covers no pixel centre of the
+// viewport (outside, between centres, or zero area after snapping). The
+// depth plane runs through `v`, or through `plane` when given: the pieces of
+// a clipped triangle share the plane of its best-conditioned piece, since a
+// sliver's corners, snapped, can tilt its plane far off.
+bool setup_triangle(const SnappedVertex (&v)[3], int width, int height, std::int32_t local,
+                    TriangleSetup& out, const SnappedVertex (*plane)[3] = nullptr);
+
+// Twice the signed area of a snapped triangle, in (1/256 pixel)^2.
+inline std::int64_t area2(const SnappedVertex (&v)[3]) {
+    return (std::int64_t{v[1].x} - v[0].x) * (std::int64_t{v[2].y} - v[0].y) -
+           (std::int64_t{v[2].x} - v[0].x) * (std::int64_t{v[1].y} - v[0].y);
+}
+
+// Reversed depth at (i0 + di, j0 + dj): (d_origin + d_dx di) + d_dy dj.
+// Pixels beyond the far plane (d < 0) are not drawn; d above 1 (only by
+// rounding after near clipping) is taken as 1, and -0 as +0.
+inline float plane_depth(const TriangleSetup& t, int di, int dj) {
+    const float dx = t.d_dx * float(di);
+    const float dy = t.d_dy * float(dj);
+    return (t.d_origin + dx) + dy;
+}
+
+// The framebuffer during a render: reversed depth as float bits (all are
+// >= +0, so their bits order like the floats; larger is nearer) and the
+// ItemSet index, per pixel.
+struct Framebuffer {
+    int width = 0, height = 0;
+    std::vector<std::int32_t> depth_bits;
+    std::vector<std::int32_t> local;
+
+    // Vector loads and stores of a row's last pixels may reach this far past
+    // the last pixel.
+    static constexpr std::size_t kPadding = 64;
+    // Below every depth drawn (the bits of -0, which drawing never stores).
+    static constexpr std::int32_t kEmptyDepth = std::numeric_limits<std::int32_t>::min();
+    static constexpr std::int32_t kEmptyLocal = std::numeric_limits<std::int32_t>::max();
+
+    void reset(int w, int h);
+};
+
+// Draws one set-up triangle, one pixel at a time, with int64 edge
+// functions: the reference for the SIMD kernels and the path for the rare
+// triangles whose edge functions do not fit in 32 bits.
+void rasterize_scalar(const TriangleSetup& t, Framebuffer& fb);
+
+// Clips a triangle against the near plane and the guard band in clip space
+// (Sutherland-Hodgman, in float, in a fixed order) and sets up each
+// triangle of the resulting fan; `draw` is called with each TriangleSetup.
+template <typename Draw>
+void clip_and_draw(const ViewConstants& vc, const ClipVertex (&corners)[3], std::int32_t local,
+                   Draw&& draw);
+
+// Renders `items` into `fb` with the scalar reference path, the triangles
+// in `order` (indices into items) or, when it is empty, in items' order.
+void render_reference(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
+                      std::span<const std::uint32_t> order = {});
+
+// Turns the framebuffer into an ItemBuffer with the items' global ids.
+void resolve(const Framebuffer& fb, const ItemSet& items, ItemBuffer& out);
+
+}  // namespace rc5d::raster::detail
+
+#include "raster/detail/soft_clip-inl.h"

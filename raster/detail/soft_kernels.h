@@ -1,0 +1,44 @@
+// Internal to SoftRenderer: the dispatching entry point of the SIMD kernels
+// and what they share with their caller.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "raster/detail/soft_common.h"
+
+namespace rc5d::raster::detail {
+
+// The front end's output, one entry per triangle (padded).
+struct FrontEndScratch {
+    std::vector<std::int32_t> x[3], y[3];
+    std::vector<float> d[3];
+    std::vector<std::int32_t> route;
+
+    void resize(std::size_t n) {
+        for (int c = 0; c < 3; ++c) {
+            x[c].resize(n);
+            y[c].resize(n);
+            d[c].resize(n);
+        }
+        route.resize(n);
+    }
+};
+
+// Renders with the best instruction set the CPU has (or the one forced),
+// the triangles in `order` (indices into items) or, when it is empty, in
+// items' order. The result does not depend on the order (tested).
+void render_dispatch(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
+                     FrontEndScratch& scratch, std::span<const std::uint32_t> order = {});
+
+struct SimdTarget {
+    std::int64_t bits;
+    std::string name;
+};
+// The instruction sets compiled in that this CPU runs, best first.
+std::vector<SimdTarget> compiled_targets();
+// Makes render_dispatch use `target` (one of compiled_targets()); 0 undoes it.
+void force_target(std::int64_t target);
+
+}  // namespace rc5d::raster::detail

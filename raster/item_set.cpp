@@ -1,0 +1,36 @@
+#include "raster/item_set.h"
+
+#include <algorithm>
+
+#include "scene/check.h"
+
+namespace rc5d::raster {
+
+ItemSet::ItemSet(const scene::Scene& scene, std::span<const std::uint32_t> ids)
+    : ids_(ids.begin(), ids.end()) {
+    std::sort(ids_.begin(), ids_.end());
+    ids_.erase(std::unique(ids_.begin(), ids_.end()), ids_.end());
+    if (!ids_.empty()) RC5D_CHECK_LT(ids_.back(), scene.triangle_count());
+    build(scene);
+}
+
+ItemSet::ItemSet(const scene::Scene& scene) : ids_(scene.triangle_count()) {
+    for (std::uint32_t id = 0; id < scene.triangle_count(); ++id) ids_[id] = id;
+    build(scene);
+}
+
+void ItemSet::build(const scene::Scene& scene) {
+    std::erase_if(ids_, [&](std::uint32_t id) { return scene.is_degenerate(id); });
+    const std::size_t padded = (ids_.size() + kPadding - 1) / kPadding * kPadding;
+    for (auto& c : coords_) c.assign(padded, 0.0f);
+    for (std::size_t k = 0; k < ids_.size(); ++k) {
+        const auto v = scene.vertices(ids_[k]);
+        for (int corner = 0; corner < 3; ++corner) {
+            for (int axis = 0; axis < 3; ++axis) {
+                coords_[std::size_t(corner * 3 + axis)][k] = v[std::size_t(corner)][axis];
+            }
+        }
+    }
+}
+
+}  // namespace rc5d::raster

@@ -1,0 +1,57 @@
+// SoftRenderer: our deterministic z-buffer item-buffer rasteriser.
+//
+// Vertices are transformed in float, clipped against the near plane (and a
+// guard band, for huge triangles), snapped to 8 subpixel bits as llvmpipe
+// does it (minus the half-pixel offset, times 256, round to nearest even),
+// and covered with exact integer edge functions and the top-left fill rule,
+// at pixel centres. Depth is the plane through the snapped corners, kept
+// reversed (1 - window depth, with its own matrix row) so that floats resolve
+// it as finely far away as near by; nearer wins and on equal depth the
+// smaller id, so the picture does not depend on the order triangles are
+// drawn in. SIMD (Highway, chosen at run time) over
+// triangles in the front end and over pixels in the rasteriser; every
+// compiled instruction set and the scalar reference give the same bits.
+//
+// One render runs on the calling thread; render() keeps no state between
+// calls but its scratch memory, so use one SoftRenderer per thread.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "raster/renderer.h"
+
+namespace rc5d::raster {
+
+struct SoftConfig {
+    // false: the plain scalar reference path (slow; the SIMD kernels'
+    // specification, which the tests compare them against).
+    bool simd = true;
+};
+
+class SoftRenderer final : public Renderer {
+public:
+    explicit SoftRenderer(const SoftConfig& config = {});
+    ~SoftRenderer() override;
+    [[nodiscard]] std::string_view name() const override { return "soft"; }
+    using Renderer::render;
+    void render(const ItemSet& items, const View& view, ItemBuffer& out) override;
+
+    // The instruction sets compiled in that this CPU runs (best first), and
+    // a way to pin one for tests and benchmarks (0 unpins). Process-wide.
+    struct Target {
+        std::int64_t bits;
+        std::string name;
+    };
+    [[nodiscard]] static std::vector<Target> simd_targets();
+    static void force_simd_target(std::int64_t bits);
+
+private:
+    struct Scratch;
+    SoftConfig config_;
+    std::unique_ptr<Scratch> scratch_;
+};
+
+}  // namespace rc5d::raster

@@ -1,0 +1,84 @@
+// What one render is asked to draw: a world-to-clip matrix and a viewport
+// (DESIGN.md, Samples). The two sample kinds of the visibility module and the
+// pinhole camera of `render` each build one, and each also knows the exact ray
+// it means by every pixel, so that tests can hold the rasteriser against ray
+// casting.
+#pragma once
+
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
+
+#include "scene/camera.h"
+#include "scene/ray.h"
+
+namespace rc5d::raster {
+
+inline constexpr int kMaxViewportSize = 4096;
+
+// OpenGL conventions: clip = world_to_clip * (x, y, z, 1), visible where
+// -w <= x, y, z <= w, with window x = (x/w + 1) / 2 * width. Rows are stored
+// top to bottom: row j is window y = height - j from the bottom, so clip
+// y = +w is the top edge of row 0.
+struct View {
+    glm::dmat4 world_to_clip{1.0};
+    int width = 1;   // 1 .. kMaxViewportSize
+    int height = 1;  // 1 .. kMaxViewportSize
+};
+
+// The dominant-axis face of the direction cube (DESIGN.md, Conventions):
+// f = 2 * axis + (d[axis] < 0), so 0:+X 1:-X 2:+Y 3:-Y 4:+Z 5:-Z. Its
+// direction coordinates are u = d[b] / |d[a]|, v = d[c] / |d[a]| with
+// b = (a + 1) % 3, c = (a + 2) % 3.
+struct DirectionFace {
+    int face;
+    [[nodiscard]] int axis() const { return face / 2; }
+    [[nodiscard]] double sign() const { return face % 2 == 0 ? 1.0 : -1.0; }
+    [[nodiscard]] int u_axis() const { return (axis() + 1) % 3; }
+    [[nodiscard]] int v_axis() const { return (axis() + 2) % 3; }
+    // The direction (not unit) with d[axis] = sign, d[b] = u, d[c] = v.
+    [[nodiscard]] glm::dvec3 direction(double u, double v) const;
+};
+
+// A point-sample: from `origin`, the directions of one face whose (u, v) lie
+// in [u0, u1] x [v0, v1], as an off-axis perspective frustum (glFrustum-like)
+// whose image rectangle is exactly that range. Pixel (i, j) is the ray from
+// the origin with u = u0 + (i + 0.5)(u1 - u0)/W, v = v0 + (j + 0.5)(v1 - v0)/H;
+// depth runs along the face's axis from `near` to `far` (both > 0).
+struct PointSample {
+    glm::dvec3 origin{0.0};
+    DirectionFace face{0};
+    double u0 = -1.0, u1 = 1.0, v0 = -1.0, v1 = 1.0;
+    double near = 1e-3, far = 1.0;
+
+    [[nodiscard]] View view(int width, int height) const;
+    // The ray of pixel (i, j): tmin = near, tmax = far, the direction with
+    // |d[axis]| = 1, so t is the distance along the axis.
+    [[nodiscard]] Ray pixel_ray(int i, int j, int width, int height) const;
+};
+
+// An area-sample: parallel rays in the fixed direction (u, v) of a face,
+// leaving a rectangle of the origin box's surface (the face of `box` whose
+// normal is `normal_axis`, on its low side or high side). A sheared
+// orthographic view with the rectangle itself as the front clipping plane.
+// Pixel (i, j) is the ray from the rectangle's point at fractional
+// coordinates ((i + 0.5)/W, (j + 0.5)/H) along the axes (n + 1) % 3 and
+// (n + 2) % 3, n = normal_axis. The direction must not be parallel to the
+// rectangle (d[normal_axis] != 0); depth runs from the rectangle to `far`
+// in units of the direction (t along d, |d[face axis]| = 1).
+struct AreaSample {
+    glm::dvec3 box_lo{0.0}, box_hi{1.0};
+    int normal_axis = 0;
+    bool high_side = true;
+    DirectionFace face{0};
+    double u = 0.0, v = 0.0;
+    double far = 1.0;
+
+    [[nodiscard]] View view(int width, int height) const;
+    // tmin = 0, tmax = far.
+    [[nodiscard]] Ray pixel_ray(int i, int j, int width, int height) const;
+};
+
+// The view of a pinhole camera's picture (same pixels as its primary rays).
+[[nodiscard]] View camera_view(const scene::PinholeCamera& camera, double near, double far);
+
+}  // namespace rc5d::raster

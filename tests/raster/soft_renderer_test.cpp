@@ -1,0 +1,373 @@
+// SoftRenderer: the fill rule and exact coverage, order independence,
+// bit-identical results for every compiled SIMD target and the scalar
+// reference, robustness on hostile triangles, and the item summaries.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+#include <map>
+#include <numeric>
+
+#include "raster/detail/soft_common.h"
+#include "raster/detail/soft_kernels.h"
+#include "raster/soft_renderer.h"
+#include "sample_views.h"
+#include "scene/obj.h"
+#include "scene/rooms.h"
+#include "test_support.h"
+
+namespace rc5d::raster {
+namespace {
+
+using rc5d::testing::TestRng;
+
+// A view in which world x, y are window coordinates (rows down, pixel
+// (i, j)'s centre at (i + 0.5, j + 0.5)) and z in [-1, 1] is ndc depth.
+View window_view(int w, int h) {
+    View v;
+    v.width = w;
+    v.height = h;
+    v.world_to_clip = glm::dmat4(0.0);
+    v.world_to_clip[0][0] = 2.0 / w;
+    v.world_to_clip[3][0] = -1.0;
+    v.world_to_clip[1][1] = -2.0 / h;
+    v.world_to_clip[3][1] = 1.0;
+    v.world_to_clip[2][2] = 1.0;
+    v.world_to_clip[3][3] = 1.0;
+    return v;
+}
+
+// How many of the triangles cover each pixel, each rendered alone.
+std::vector<int> coverage(const scene::Scene& s, const View& view, SoftRenderer& renderer) {
+    std::vector<int> count(std::size_t(view.width) * std::size_t(view.height), 0);
+    ItemBuffer out;
+    for (std::uint32_t id = 0; id < s.triangle_count(); ++id) {
+        const std::uint32_t one[] = {id};
+        renderer.render(s, one, view, out);
+        for (std::size_t p = 0; p < count.size(); ++p) count[p] += out.ids[p] == id ? 1 : 0;
+    }
+    return count;
+}
+
+TEST(SoftFillRule, TopAndLeftEdgesThroughPixelCentresAreInsideOthersAreNot) {
+    // Corners on pixel centres: (0,0), (4,0), (0,4) in pixel units. The top
+    // edge (y = 0) and the left edge (x = 0) keep their centres; the
+    // hypotenuse (i + j = 4) does not: pixels with i + j <= 3 remain.
+    for (bool flip : {false, true}) {
+        std::vector<scene::Triangle> t = {flip ? scene::Triangle{0, 2, 1}
+                                               : scene::Triangle{0, 1, 2}};
+        const scene::Scene s({{0.5f, 0.5f, 0}, {4.5f, 0.5f, 0}, {0.5f, 4.5f, 0}}, t, "t");
+        SoftRenderer renderer;
+        ItemBuffer out;
+        const std::uint32_t ids[] = {0};
+        renderer.render(s, ids, window_view(8, 8), out);
+        for (int j = 0; j < 8; ++j) {
+            for (int i = 0; i < 8; ++i) {
+                EXPECT_EQ(out.id_at(i, j) == 0, i + j <= 3) << i << "," << j << " flip " << flip;
+            }
+        }
+    }
+}
+
+TEST(SoftFillRule, TwoTrianglesSharingAnEdgeCoverEachPixelExactlyOnce) {
+    TestRng rng(21);
+    SoftRenderer renderer;
+    const int w = 24, h = 20;
+    for (int trial = 0; trial < 200; ++trial) {
+        // A quad around the whole viewport, split along a random diagonal
+        // through two random points; half the trials snap those points to
+        // pixel centres or subpixel positions so edges pass through centres.
+        auto point = [&]() {
+            float x = float(rng.uniform(2, w - 2)), y = float(rng.uniform(2, h - 2));
+            if (trial % 2 == 0) {
+                x = std::floor(x) + 0.5f;
+                y = std::floor(y) + (trial % 4 == 0 ? 0.5f : 0.25f);
+            }
+            return glm::vec3(x, y, 0.0f);
+        };
+        const glm::vec3 p = point(), q = point();
+        const glm::vec3 dir = glm::normalize(q - p + glm::vec3(1e-3f, 0, 0));
+        // Extend the diagonal far past the viewport and close it with two
+        // corners on either side.
+        const glm::vec3 a = p - 100.0f * dir, b = p + 100.0f * dir;
+        const glm::vec3 n(-dir.y, dir.x, 0.0f);
+        const glm::vec3 c = p + 100.0f * n, d = p - 100.0f * n;
+        const scene::Scene s({a, b, c, d}, {{0, 1, 2}, {1, 0, 3}}, "pair");
+        const std::vector<int> count = coverage(s, window_view(w, h), renderer);
+        for (std::size_t k = 0; k < count.size(); ++k) {
+            ASSERT_EQ(count[k], 1) << "trial " << trial << " pixel " << k % w << "," << k / w;
+        }
+    }
+}
+
+TEST(SoftFillRule, AFanAndAGridCoverEveryPixelExactlyOnce) {
+    TestRng rng(22);
+    SoftRenderer renderer;
+    const int w = 32, h = 24;
+    for (int trial = 0; trial < 20; ++trial) {
+        // A fan of 12 triangles around an interior point, its rim far outside.
+        std::vector<glm::vec3> fan = {
+            glm::vec3(float(rng.uniform(4, w - 4)), float(rng.uniform(4, h - 4)), 0.0f)};
+        if (trial % 2 == 0) fan[0] = glm::floor(fan[0]) + glm::vec3(0.5f, 0.5f, 0.0f);
+        std::vector<scene::Triangle> fan_tris;
+        for (int k = 0; k < 12; ++k) {
+            const double angle = 2.0 * 3.14159265358979 * (k + rng.uniform(0.0, 0.5)) / 12;
+            fan.emplace_back(
+                fan[0] + 200.0f * glm::vec3(float(std::cos(angle)), float(std::sin(angle)), 0.0f));
+        }
+        for (std::uint32_t k = 0; k < 12; ++k) fan_tris.push_back({0, 1 + k, 1 + (k + 1) % 12});
+        const scene::Scene fan_scene(fan, fan_tris, "fan");
+        for (int c : coverage(fan_scene, window_view(w, h), renderer)) ASSERT_EQ(c, 1);
+
+        // A jittered 9 x 7 grid of quads over the viewport and beyond.
+        std::vector<glm::vec3> grid;
+        const int nx = 9, ny = 7;
+        for (int y = 0; y <= ny; ++y) {
+            for (int x = 0; x <= nx; ++x) {
+                glm::vec3 v(float(x) * (w + 8) / nx - 4, float(y) * (h + 8) / ny - 4, 0.0f);
+                const bool border = x == 0 || y == 0 || x == nx || y == ny;
+                if (!border) {
+                    v += glm::vec3(float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), 0.0f);
+                    if (trial % 2 == 1) v = glm::floor(v * 4.0f) / 4.0f;  // on subpixel centres
+                }
+                grid.push_back(v);
+            }
+        }
+        std::vector<scene::Triangle> grid_tris;
+        for (int y = 0; y < ny; ++y) {
+            for (int x = 0; x < nx; ++x) {
+                const auto i = std::uint32_t(y * (nx + 1) + x);
+                const std::uint32_t right = i + 1, down = i + nx + 1, diag = i + nx + 2;
+                grid_tris.push_back({i, right, diag});
+                grid_tris.push_back({i, diag, down});
+            }
+        }
+        const scene::Scene grid_scene(grid, grid_tris, "grid");
+        for (int c : coverage(grid_scene, window_view(w, h), renderer)) ASSERT_EQ(c, 1);
+    }
+}
+
+// Scenes for the comparisons below: the shared ones when present, always
+// the rooms scene.
+std::vector<std::pair<std::string, scene::Scene>> test_scenes(bool shared) {
+    std::vector<std::pair<std::string, scene::Scene>> scenes;
+    scene::RoomsConfig rooms;
+    rooms.rooms_x = 2;
+    rooms.rooms_y = 2;
+    scenes.emplace_back("rooms", scene::generate_rooms(rooms).scene);
+    if (shared) {
+        for (const char* name : {"oa_dm1", "stanford-bunny", "teapot"}) {
+            const auto path = rc5d::testing::shared_scene(std::string(name) + ".obj");
+            if (path) scenes.emplace_back(name, scene::load_obj(*path));
+        }
+    }
+    return scenes;
+}
+
+std::vector<rc5d::testing::TestView> mixed_views(const scene::Scene& s, TestRng& rng, int count) {
+    std::vector<rc5d::testing::TestView> views;
+    const int sizes[] = {32, 48, 64, 100, 128};
+    for (int k = 0; k < count; ++k) {
+        const int w = sizes[rng.below(5)], h = sizes[rng.below(5)];
+        if (k % 3 == 0) {
+            scene::Viewpoint vp;
+            vp.position =
+                glm::dvec3(s.bounds().centre()) +
+                0.3 * glm::dvec3(s.bounds().extent()) *
+                    glm::dvec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+            vp.direction = glm::dvec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+            vp.up = glm::dvec3(0, 0, 1);
+            if (!scene::viewpoint_problem(vp).empty()) vp.up = glm::dvec3(1, 0, 0);
+            vp.fovy_degrees = rng.uniform(30, 100);
+            views.push_back(rc5d::testing::camera_test_view(s, vp, w, h, "camera"));
+        } else if (k % 3 == 1) {
+            views.push_back(rc5d::testing::point_sample_test_view(s, rng, w, h));
+        } else {
+            views.push_back(rc5d::testing::area_sample_test_view(s, rng, w, h));
+        }
+    }
+    return views;
+}
+
+void expect_identical(const ItemBuffer& a, const ItemBuffer& b, const std::string& what) {
+    ASSERT_EQ(a.ids.size(), b.ids.size()) << what;
+    std::size_t differ = 0;
+    for (std::size_t p = 0; p < a.ids.size(); ++p) {
+        differ += (a.ids[p] != b.ids[p] || std::bit_cast<std::uint32_t>(a.depth[p]) !=
+                                               std::bit_cast<std::uint32_t>(b.depth[p]))
+                      ? 1
+                      : 0;
+    }
+    EXPECT_EQ(differ, 0u) << what;
+}
+
+TEST(SoftRenderer, EverySimdTargetMatchesTheScalarReferenceBitForBit) {
+    const auto targets = SoftRenderer::simd_targets();
+    ASSERT_GE(targets.size(), 2u) << "at least one SIMD target and the scalar emulation";
+    TestRng rng(31);
+    SoftRenderer reference(SoftConfig{.simd = false});
+    int compared = 0;
+    for (const auto& [name, s] : test_scenes(true)) {
+        const ItemSet all(s);
+        std::vector<std::uint32_t> half;
+        for (std::uint32_t id = 0; id < s.triangle_count(); id += 2) half.push_back(id);
+        const ItemSet subset(s, half);
+        for (const auto& view : mixed_views(s, rng, 12)) {
+            for (const ItemSet* items : {&all, &subset}) {
+                ItemBuffer expected;
+                reference.render(*items, view.view, expected);
+                for (const auto& target : targets) {
+                    SoftRenderer::force_simd_target(target.bits);
+                    SoftRenderer simd;
+                    ItemBuffer got;
+                    simd.render(*items, view.view, got);
+                    expect_identical(got, expected, name + " " + view.name + " on " + target.name);
+                    ++compared;
+                }
+            }
+        }
+    }
+    SoftRenderer::force_simd_target(0);
+    std::printf("compared %d renders over %zu targets:", compared, targets.size());
+    for (const auto& t : targets) std::printf(" %s", t.name.c_str());
+    std::printf("\n");
+}
+
+TEST(SoftRenderer, TheResultDoesNotDependOnDrawingOrder) {
+    TestRng rng(41);
+    for (const auto& [name, s] : test_scenes(true)) {
+        const ItemSet items(s);
+        for (const auto& view : mixed_views(s, rng, 4)) {
+            const detail::ViewConstants vc(view.view);
+            detail::Framebuffer first, again;
+            detail::FrontEndScratch scratch;
+            first.reset(vc.width, vc.height);
+            detail::render_dispatch(items, vc, first, scratch);
+            std::vector<std::uint32_t> order(items.size());
+            std::iota(order.begin(), order.end(), 0u);
+            for (int shuffle = 0; shuffle < 3; ++shuffle) {
+                for (std::size_t k = order.size(); k > 1; --k) {
+                    std::swap(order[k - 1], order[rng.below(std::uint32_t(k))]);
+                }
+                again.reset(vc.width, vc.height);
+                detail::render_dispatch(items, vc, again, scratch, order);
+                ASSERT_EQ(again.local, first.local) << name << " " << view.name;
+                ASSERT_EQ(again.depth_bits, first.depth_bits) << name << " " << view.name;
+                again.reset(vc.width, vc.height);
+                detail::render_reference(items, vc, again, order);
+                ASSERT_EQ(again.local, first.local) << name << " " << view.name << " reference";
+            }
+        }
+    }
+}
+
+TEST(SoftRenderer, HostileTrianglesNeitherCrashNorBreakTheInvariants) {
+    // Slivers, huge triangles through the near plane, triangles behind the
+    // eye, degenerate ones, at 1e-6 and 1e6 scale, seen from inside.
+    TestRng rng(51);
+    SoftRenderer simd, reference(SoftConfig{.simd = false});
+    for (double scale : {1e-6, 1.0, 1e6}) {
+        std::vector<glm::vec3> positions;
+        std::vector<scene::Triangle> triangles;
+        auto add = [&](glm::dvec3 a, glm::dvec3 b, glm::dvec3 c) {
+            const auto i = std::uint32_t(positions.size());
+            for (const glm::dvec3& p : {a, b, c}) positions.emplace_back(scale * p);
+            triangles.push_back({i, i + 1, i + 2});
+        };
+        auto random_point = [&](double r) {
+            return glm::dvec3(rng.uniform(-r, r), rng.uniform(-r, r), rng.uniform(-r, r));
+        };
+        for (int k = 0; k < 400; ++k) {
+            const glm::dvec3 c = random_point(5);
+            switch (k % 5) {
+                case 0:  // sliver
+                    add(c, c + glm::dvec3(3, 1e-4, 0), c + glm::dvec3(6, 2e-4 + 1e-7, 1e-5));
+                    break;
+                case 1:  // huge, through the eye's near plane
+                    add(random_point(1e3), random_point(1e3), random_point(1e3));
+                    break;
+                case 2:  // degenerate (collinear)
+                    add(c, c + glm::dvec3(1, 1, 1), c + glm::dvec3(2, 2, 2));
+                    break;
+                default:
+                    add(c, c + random_point(0.5), c + random_point(0.5));
+            }
+        }
+        const scene::Scene s(positions, triangles, "hostile");
+        const ItemSet items(s);
+        for (int v = 0; v < 12; ++v) {
+            scene::Viewpoint vp;
+            vp.position = scale * random_point(2);
+            vp.direction = random_point(1);
+            vp.up = {0, 0, 1};
+            if (!scene::viewpoint_problem(vp).empty()) continue;
+            vp.fovy_degrees = v % 2 == 0 ? 170.0 : 20.0;
+            const int w = v % 3 == 0 ? 513 : 64, h = v % 3 == 0 ? 37 : 64;
+            const scene::PinholeCamera camera(vp, w, h);
+            const View view = camera_view(camera, scale * 1e-3, scale * 1e4);
+            ItemBuffer a, b;
+            simd.render(items, view, a);
+            reference.render(items, view, b);
+            expect_identical(a, b, "hostile scale " + std::to_string(scale));
+            for (std::size_t p = 0; p < a.ids.size(); ++p) {
+                if (a.ids[p] == kNoItem) {
+                    ASSERT_EQ(a.depth[p], 1.0f);
+                    continue;
+                }
+                ASSERT_LT(a.ids[p], s.triangle_count());
+                ASSERT_FALSE(s.is_degenerate(a.ids[p]));
+                ASSERT_GE(a.depth[p], 0.0f);
+                ASSERT_LE(a.depth[p], 1.0f);
+            }
+        }
+    }
+}
+
+TEST(ItemBuffer, VisibleAndTileListsCountEveryPixel) {
+    const scene::Scene s = scene::generate_rooms({}).scene;
+    TestRng rng(61);
+    SoftRenderer renderer;
+    for (const auto& view : mixed_views(s, rng, 6)) {
+        ItemBuffer out;
+        renderer.render(ItemSet(s), view.view, out);
+        std::map<std::uint32_t, std::uint32_t> truth;
+        for (std::uint32_t id : out.ids) {
+            if (id != kNoItem) ++truth[id];
+        }
+        const auto visible = out.visible();
+        ASSERT_EQ(visible.size(), truth.size());
+        std::size_t k = 0;
+        for (const auto& [id, count] : truth) {
+            EXPECT_EQ(visible[k].id, id);
+            EXPECT_EQ(visible[k].pixels, count);
+            ++k;
+        }
+        for (int tiles : {1, 3, 4}) {
+            const TileLists lists = out.tile_lists(tiles);
+            std::map<std::uint32_t, std::uint32_t> summed;
+            for (int ty = 0; ty < tiles; ++ty) {
+                for (int tx = 0; tx < tiles; ++tx) {
+                    const auto tile = lists.tile(tx, ty);
+                    EXPECT_TRUE(std::is_sorted(tile.begin(), tile.end(),
+                                               [](auto a, auto b) { return a.id < b.id; }));
+                    // Every entry really is in that tile.
+                    for (const ItemCount& item : tile) {
+                        std::uint32_t here = 0;
+                        for (int y = ty * out.height / tiles; y < (ty + 1) * out.height / tiles;
+                             ++y)
+                            for (int x = tx * out.width / tiles; x < (tx + 1) * out.width / tiles;
+                                 ++x)
+                                here += out.id_at(x, y) == item.id ? 1 : 0;
+                        EXPECT_EQ(here, item.pixels);
+                        summed[item.id] += item.pixels;
+                    }
+                }
+            }
+            EXPECT_EQ(summed, truth) << tiles << " tiles";
+        }
+    }
+}
+
+}  // namespace
+}  // namespace rc5d::raster
