@@ -22,7 +22,7 @@
 #include "tracer/ray_sets.h"
 
 #if defined(RC5D_HAVE_EMBREE)
-#include <embree3/rtcore.h>
+#include "embree_scene.h"
 #endif
 
 namespace rc5d::bench {
@@ -105,67 +105,10 @@ void bvh_trace(benchmark::State& state, const BenchScene* b, const std::vector<R
 
 #if defined(RC5D_HAVE_EMBREE)
 
-struct EmbreeScene {
-    RTCDevice device = nullptr;
-    RTCScene scene = nullptr;
-
-    explicit EmbreeScene(const scene::Scene& s) {
-        device = rtcNewDevice("threads=1");
-        scene = rtcNewScene(device);
-        RTCGeometry geometry = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-        auto* vertices = static_cast<float*>(
-            rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                    3 * sizeof(float), s.positions().size()));
-        for (std::size_t i = 0; i < s.positions().size(); ++i) {
-            vertices[3 * i] = s.positions()[i].x;
-            vertices[3 * i + 1] = s.positions()[i].y;
-            vertices[3 * i + 2] = s.positions()[i].z;
-        }
-        auto* indices = static_cast<unsigned*>(
-            rtcSetNewGeometryBuffer(geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                    3 * sizeof(unsigned), s.triangle_count()));
-        for (std::uint32_t i = 0; i < s.triangle_count(); ++i) {
-            for (int k = 0; k < 3; ++k) indices[3 * i + k] = s.triangles()[i][k];
-        }
-        rtcCommitGeometry(geometry);
-        rtcAttachGeometry(scene, geometry);
-        rtcReleaseGeometry(geometry);
-        rtcCommitScene(scene);
-    }
-    ~EmbreeScene() {
-        rtcReleaseScene(scene);
-        rtcReleaseDevice(device);
-    }
-    EmbreeScene(const EmbreeScene&) = delete;
-    EmbreeScene& operator=(const EmbreeScene&) = delete;
-
-    std::uint32_t closest(const Ray& ray) const {
-        RTCIntersectContext context;
-        rtcInitIntersectContext(&context);
-        RTCRayHit rh;
-        rh.ray.org_x = ray.org.x;
-        rh.ray.org_y = ray.org.y;
-        rh.ray.org_z = ray.org.z;
-        rh.ray.dir_x = ray.dir.x;
-        rh.ray.dir_y = ray.dir.y;
-        rh.ray.dir_z = ray.dir.z;
-        rh.ray.tnear = ray.tmin;
-        rh.ray.tfar = ray.tmax;
-        rh.ray.time = 0.0f;
-        rh.ray.mask = 0xFFFFFFFFu;
-        rh.ray.id = 0;
-        rh.ray.flags = 0;
-        rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-        rtcIntersect1(scene, &context, &rh);
-        return rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? kNoItem : rh.hit.primID;
-    }
-};
-
 void embree_build(benchmark::State& state, const BenchScene* b) {
     for (auto _ : state) {
         EmbreeScene e(b->scene);
-        benchmark::DoNotOptimize(e.scene);
+        benchmark::DoNotOptimize(e.handle());
     }
     state.counters["Mtris/s"] = benchmark::Counter(double(b->scene.triangle_count()) * 1e-6,
                                                    benchmark::Counter::kIsIterationInvariantRate);

@@ -61,10 +61,12 @@ void GlItemDrawer::draw(const ItemSet& items, const View& view, ItemBuffer& out)
 
     const std::size_t pixels = std::size_t(w) * std::size_t(h);
     pixels_.resize(pixels * 4);
-    depth_.resize(pixels);
     glPixelStorei(GL_PACK_ALIGNMENT, 1);
     glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, pixels_.data());
-    glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depth_.data());
+    if (out.with_depth) {
+        depth_.resize(pixels);
+        glReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depth_.data());
+    }
     if (const GLenum error = glGetError(); error != GL_NO_ERROR) {
         throw_failure("osmesa", "OpenGL error " + std::to_string(error) + " while rendering");
     }
@@ -73,7 +75,7 @@ void GlItemDrawer::draw(const ItemSet& items, const View& view, ItemBuffer& out)
     out.width = w;
     out.height = h;
     out.ids.resize(pixels);
-    out.depth.resize(pixels);
+    out.depth.resize(out.with_depth ? pixels : 0);
     for (int j = 0; j < h; ++j) {
         const std::size_t gl_row = std::size_t(h - 1 - j) * std::size_t(w);
         const std::size_t row = std::size_t(j) * std::size_t(w);
@@ -81,7 +83,7 @@ void GlItemDrawer::draw(const ItemSet& items, const View& view, ItemBuffer& out)
             const std::uint8_t* p = &pixels_[(gl_row + std::size_t(i)) * 4];
             out.ids[row + std::size_t(i)] = std::uint32_t{p[0]} | std::uint32_t{p[1]} << 8 |
                                             std::uint32_t{p[2]} << 16 | std::uint32_t{p[3]} << 24;
-            out.depth[row + std::size_t(i)] = depth_[gl_row + std::size_t(i)];
+            if (out.with_depth) out.depth[row + std::size_t(i)] = depth_[gl_row + std::size_t(i)];
         }
     }
 }

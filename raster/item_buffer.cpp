@@ -26,7 +26,7 @@ void ItemBuffer::reset(int w, int h) {
     height = h;
     const std::size_t pixels = std::size_t(w) * std::size_t(h);
     ids.assign(pixels, kNoItem);
-    depth.assign(pixels, 1.0f);
+    depth.assign(with_depth ? pixels : 0, 1.0f);
 }
 
 std::vector<ItemCount> ItemBuffer::visible() const {

@@ -35,7 +35,9 @@ struct ItemBuffer {
     int width = 0;
     int height = 0;
     std::vector<std::uint32_t> ids;  // kNoItem where empty
-    std::vector<float> depth;        // window depth in [0, 1]; 1 where empty
+    // Set before rendering to receive depth too (sampling needs only ids).
+    bool with_depth = false;
+    std::vector<float> depth;  // window depth in [0, 1]; 1 where empty
 
     // Resizes to width x height (keeping the allocation) and clears.
     void reset(int w, int h);

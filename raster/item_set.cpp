@@ -20,6 +20,8 @@ ItemSet::ItemSet(const scene::Scene& scene) : ids_(scene.triangle_count()) {
 }
 
 void ItemSet::build(const scene::Scene& scene) {
+    // The renderers keep ids in int32 lanes.
+    RC5D_CHECK_LT(scene.triangle_count(), std::uint32_t{1} << 31);
     std::erase_if(ids_, [&](std::uint32_t id) { return scene.is_degenerate(id); });
     const std::size_t padded = (ids_.size() + kPadding - 1) / kPadding * kPadding;
     for (auto& c : coords_) c.assign(padded, 0.0f);

@@ -17,13 +17,15 @@ SoftRenderer::~SoftRenderer() = default;
 
 void SoftRenderer::render(const ItemSet& items, const View& view, ItemBuffer& out) {
     const detail::ViewConstants constants(view);
+    scratch_->framebuffer.take_ids_from(out);
     scratch_->framebuffer.reset(view.width, view.height);
     if (config_.simd) {
         detail::render_dispatch(items, constants, scratch_->framebuffer, scratch_->front_end);
+        detail::resolve_dispatch(scratch_->framebuffer, out);
     } else {
         detail::render_reference(items, constants, scratch_->framebuffer);
+        detail::resolve(scratch_->framebuffer, out);
     }
-    detail::resolve(scratch_->framebuffer, items, out);
 }
 
 std::vector<SoftRenderer::Target> SoftRenderer::simd_targets() {

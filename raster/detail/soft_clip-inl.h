@@ -5,7 +5,7 @@
 namespace rc5d::raster::detail {
 
 template <typename Draw>
-void clip_and_draw(const ViewConstants& vc, const ClipVertex (&corners)[3], std::int32_t local,
+void clip_and_draw(const ViewConstants& vc, const ClipVertex (&corners)[3], std::int32_t id,
                    Draw&& draw) {
     // Each plane adds at most one vertex: 3 + 5.
     constexpr int kMaxVertices = 8;
@@ -65,7 +65,7 @@ void clip_and_draw(const ViewConstants& vc, const ClipVertex (&corners)[3], std:
     for (int k = 1; k + 1 < count; ++k) {
         const SnappedVertex tri[3] = {snapped[0], snapped[k], snapped[k + 1]};
         TriangleSetup setup;
-        if (setup_triangle(tri, vc.width, vc.height, local, setup, &plane)) draw(setup);
+        if (setup_triangle(tri, vc.width, vc.height, id, setup, &plane)) draw(setup);
     }
 }
 

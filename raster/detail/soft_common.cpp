@@ -32,17 +32,13 @@ bool fits_int32(std::int64_t v) {
            v <= std::numeric_limits<std::int32_t>::max();
 }
 
-}  // namespace
-
-bool setup_triangle(const SnappedVertex (&in)[3], int width, int height, std::int32_t local,
-                    TriangleSetup& out, const SnappedVertex (*plane)[3]) {
-    SnappedVertex v[3] = {in[0], in[1], in[2]};
-    std::int64_t area = area2(v);
+// Orders the corners for positive area (which in rows-down window space is
+// clockwise on screen: the interior is to the right of each edge) and finds
+// the pixel box; false for zero area or a box without pixel centres.
+bool orient_and_bound(SnappedVertex (&v)[3], int width, int height, TriangleSetup& out) {
+    const std::int64_t area = area2(v);
     if (area == 0) return false;
-    if (area < 0) {
-        std::swap(v[1], v[2]);
-        area = -area;
-    }
+    if (area < 0) std::swap(v[1], v[2]);
     const std::int32_t min_x = std::min({v[0].x, v[1].x, v[2].x});
     const std::int32_t max_x = std::max({v[0].x, v[1].x, v[2].x});
     const std::int32_t min_y = std::min({v[0].y, v[1].y, v[2].y});
@@ -51,42 +47,68 @@ bool setup_triangle(const SnappedVertex (&in)[3], int width, int height, std::in
     out.i1 = std::min<int>(width - 1, static_cast<int>(floor_div_256(max_x)));
     out.j0 = std::max<int>(0, static_cast<int>(ceil_div_256(min_y)));
     out.j1 = std::min<int>(height - 1, static_cast<int>(floor_div_256(max_y)));
-    if (out.i0 > out.i1 || out.j0 > out.j1) return false;
+    return out.i0 <= out.i1 && out.j0 <= out.j1;
+}
 
-    // Corners are ordered with positive area, which in rows-down window
-    // space is clockwise on screen: the interior is to the right of each
-    // edge. Top edges are horizontal going right; left edges go up.
+// Edge k's F at the box origin and its steps (see TriangleSetup). Top edges
+// are horizontal going right; left edges go up.
+void setup_edge(const SnappedVertex (&v)[3], int k, TriangleSetup& out) {
+    const SnappedVertex& a = v[k];
+    const SnappedVertex& b = v[(k + 1) % 3];
+    const std::int64_t dx = std::int64_t{b.x} - a.x;
+    const std::int64_t dy = std::int64_t{b.y} - a.y;
+    const bool top_left = (dy == 0 && dx > 0) || dy < 0;
+    const std::int64_t c = dx * a.y - dy * a.x;
+    const std::int64_t threshold = top_left ? ceil_div_256(c) : floor_div_256(c) + 1;
+    out.f[k] = dx * out.j0 - dy * out.i0 - threshold;
+    out.step_x[k] = -dy;
+    out.step_y[k] = dx;
+}
+
+}  // namespace
+
+// The depth plane through the snapped corners p.
+void setup_depth(const SnappedVertex (&p)[3], TriangleSetup& out) {
+    const double x1 = double(p[1].x) - p[0].x, y1 = double(p[1].y) - p[0].y;
+    const double x2 = double(p[2].x) - p[0].x, y2 = double(p[2].y) - p[0].y;
+    const double d1 = double(p[1].d) - p[0].d, d2 = double(p[2].d) - p[0].d;
+    const double inverse_area = 1.0 / double(area2(p));
+    const double a = (d1 * y2 - d2 * y1) * inverse_area;
+    const double b = (x1 * d2 - x2 * d1) * inverse_area;
+    out.d_origin = static_cast<float>(p[0].d + a * (double(out.i0) * kSubpixelScale - p[0].x) +
+                                      b * (double(out.j0) * kSubpixelScale - p[0].y));
+    out.d_dx = static_cast<float>(a * kSubpixelScale);
+    out.d_dy = static_cast<float>(b * kSubpixelScale);
+}
+
+// The depth test and write of one covered pixel (i0 + di, j0 + dj).
+void write_pixel(const TriangleSetup& t, int di, int dj, Framebuffer& fb) {
+    float d = plane_depth(t, di, dj);
+    if (!(d >= 0.0f)) return;
+    d = (d < 1.0f ? d : 1.0f) + 0.0f;
+    const std::int32_t bits = std::bit_cast<std::int32_t>(d);
+    const std::size_t p = std::size_t(t.j0 + dj) * std::size_t(fb.width) + std::size_t(t.i0 + di);
+    const auto old_id = static_cast<std::int32_t>(fb.ids[p]);
+    if (bits > fb.depth_bits[p] || (bits == fb.depth_bits[p] && t.id < old_id)) {
+        fb.depth_bits[p] = bits;
+        fb.ids[p] = static_cast<std::uint32_t>(t.id);
+    }
+}
+
+bool setup_triangle(const SnappedVertex (&in)[3], int width, int height, std::int32_t id,
+                    TriangleSetup& out, const SnappedVertex (*plane)[3]) {
+    SnappedVertex v[3] = {in[0], in[1], in[2]};
+    if (!orient_and_bound(v, width, height, out)) return false;
     out.fits_int32 = true;
     for (int k = 0; k < 3; ++k) {
-        const SnappedVertex& a = v[k];
-        const SnappedVertex& b = v[(k + 1) % 3];
-        const std::int64_t dx = std::int64_t{b.x} - a.x;
-        const std::int64_t dy = std::int64_t{b.y} - a.y;
-        const bool top_left = (dy == 0 && dx > 0) || dy < 0;
-        const std::int64_t c = dx * a.y - dy * a.x;
-        const std::int64_t threshold = top_left ? ceil_div_256(c) : floor_div_256(c) + 1;
-        out.f[k] = dx * out.j0 - dy * out.i0 - threshold;
-        out.step_x[k] = -dy;
-        out.step_y[k] = dx;
+        setup_edge(v, k, out);
         const std::int64_t wide = out.step_x[k] * (out.i1 - out.i0);
         const std::int64_t tall = out.step_y[k] * (out.j1 - out.j0);
         out.fits_int32 = out.fits_int32 && fits_int32(out.f[k]) && fits_int32(out.f[k] + wide) &&
                          fits_int32(out.f[k] + tall) && fits_int32(out.f[k] + wide + tall);
     }
-
-    // The depth plane through the snapped corners (of `plane` when given).
-    const SnappedVertex(&p)[3] = plane != nullptr ? *plane : v;
-    const double x1 = double(p[1].x) - p[0].x, y1 = double(p[1].y) - p[0].y;
-    const double x2 = double(p[2].x) - p[0].x, y2 = double(p[2].y) - p[0].y;
-    const double d1 = double(p[1].d) - p[0].d, d2 = double(p[2].d) - p[0].d;
-    const double plane_area = double(area2(p));
-    const double a = (d1 * y2 - d2 * y1) / plane_area;
-    const double b = (x1 * d2 - x2 * d1) / plane_area;
-    out.d_origin = static_cast<float>(p[0].d + a * (double(out.i0) * kSubpixelScale - p[0].x) +
-                                      b * (double(out.j0) * kSubpixelScale - p[0].y));
-    out.d_dx = static_cast<float>(a * kSubpixelScale);
-    out.d_dy = static_cast<float>(b * kSubpixelScale);
-    out.local = local;
+    setup_depth(plane != nullptr ? *plane : v, out);
+    out.id = id;
     return true;
 }
 
@@ -94,8 +116,11 @@ void Framebuffer::reset(int w, int h) {
     width = w;
     height = h;
     const std::size_t pixels = std::size_t(w) * std::size_t(h) + kPadding;
-    depth_bits.assign(pixels, kEmptyDepth);
-    local.assign(pixels, kEmptyLocal);
+    // Byte patterns, so that both are plain memsets.
+    static_assert(kEmptyDepth == std::int32_t(0x80808080u) && kNoItem == 0xFFFFFFFFu);
+    depth_bits.resize(pixels);
+    std::memset(depth_bits.data(), 0x80, pixels * sizeof(std::int32_t));
+    ids.assign(pixels, kNoItem);
 }
 
 void rasterize_scalar(const TriangleSetup& t, Framebuffer& fb) {
@@ -113,9 +138,10 @@ void rasterize_scalar(const TriangleSetup& t, Framebuffer& fb) {
             d = (d < 1.0f ? d : 1.0f) + 0.0f;
             const std::int32_t bits = std::bit_cast<std::int32_t>(d);
             const std::size_t p = row + std::size_t(i);
-            if (bits > fb.depth_bits[p] || (bits == fb.depth_bits[p] && t.local < fb.local[p])) {
+            const auto old_id = static_cast<std::int32_t>(fb.ids[p]);
+            if (bits > fb.depth_bits[p] || (bits == fb.depth_bits[p] && t.id < old_id)) {
                 fb.depth_bits[p] = bits;
-                fb.local[p] = t.local;
+                fb.ids[p] = static_cast<std::uint32_t>(t.id);
             }
         }
     }
@@ -132,7 +158,7 @@ void render_reference(const ItemSet& items, const ViewConstants& vc, Framebuffer
                 to_clip(vc, items.corner(c, 0)[k], items.corner(c, 1)[k], items.corner(c, 2)[k]);
             codes[c] = outcode(vc, corners[c]);
         }
-        const auto local = static_cast<std::int32_t>(k);
+        const auto id = static_cast<std::int32_t>(items.ids()[k]);
         switch (route(codes[0], codes[1], codes[2])) {
             case Route::kCulled:
                 break;
@@ -140,31 +166,43 @@ void render_reference(const ItemSet& items, const ViewConstants& vc, Framebuffer
                 const SnappedVertex snapped[3] = {project(vc, corners[0]), project(vc, corners[1]),
                                                   project(vc, corners[2])};
                 TriangleSetup setup;
-                if (setup_triangle(snapped, vc.width, vc.height, local, setup)) {
+                if (setup_triangle(snapped, vc.width, vc.height, id, setup)) {
                     rasterize_scalar(setup, fb);
                 }
                 break;
             }
             case Route::kClip:
-                clip_and_draw(vc, corners, local,
+                clip_and_draw(vc, corners, id,
                               [&](const TriangleSetup& setup) { rasterize_scalar(setup, fb); });
                 break;
         }
     }
 }
 
-void resolve(const Framebuffer& fb, const ItemSet& items, ItemBuffer& out) {
+void resolve(Framebuffer& fb, ItemBuffer& out) {
     out.width = fb.width;
     out.height = fb.height;
     const std::size_t pixels = std::size_t(fb.width) * std::size_t(fb.height);
-    out.ids.resize(pixels);
-    out.depth.resize(pixels);
-    const std::span<const std::uint32_t> ids = items.ids();
-    for (std::size_t p = 0; p < pixels; ++p) {
-        const bool empty = fb.local[p] == Framebuffer::kEmptyLocal;
-        out.ids[p] = empty ? kNoItem : ids[std::size_t(fb.local[p])];
-        out.depth[p] = empty ? 1.0f : 1.0f - std::bit_cast<float>(fb.depth_bits[p]);
+    if (out.with_depth) {
+        out.depth.resize(pixels);
+        for (std::size_t p = 0; p < pixels; ++p) {
+            const bool empty = fb.ids[p] == kNoItem;
+            out.depth[p] = empty ? 1.0f : 1.0f - std::bit_cast<float>(fb.depth_bits[p]);
+        }
+    } else {
+        out.depth.clear();
     }
+    fb.hand_ids_to(out);
+}
+
+void Framebuffer::take_ids_from(ItemBuffer& out) {
+    static_assert(sizeof(std::int32_t) == sizeof(std::uint32_t));
+    ids.swap(out.ids);
+}
+
+void Framebuffer::hand_ids_to(ItemBuffer& out) {
+    ids.resize(std::size_t(width) * std::size_t(height));
+    out.ids.swap(ids);
 }
 
 }  // namespace rc5d::raster::detail

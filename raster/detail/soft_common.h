@@ -110,7 +110,7 @@ inline unsigned outcode(const ViewConstants& vc, const ClipVertex& c) {
     return code;
 }
 
-// What the per-triangle front end decides.
+// What the per-triangle front end decides: drop it, draw it, or clip it first.
 enum class Route : std::uint8_t { kCulled, kFast, kClip };
 
 inline Route route(unsigned c0, unsigned c1, unsigned c2) {
@@ -139,7 +139,7 @@ struct TriangleSetup {
     bool fits_int32;         // F fits in int32 everywhere in the box
     float d_origin;          // reversed depth at (i0, j0)
     float d_dx, d_dy;        // its steps per pixel
-    std::int32_t local;      // index into the ItemSet (id order)
+    std::int32_t id;         // the triangle's id (ids are below 2^31)
 };
 
 // Sets up a snapped triangle; false when it covers no pixel centre of the
@@ -147,7 +147,7 @@ struct TriangleSetup {
 // depth plane runs through `v`, or through `plane` when given: the pieces of
 // a clipped triangle share the plane of its best-conditioned piece, since a
 // sliver's corners, snapped, can tilt its plane far off.
-bool setup_triangle(const SnappedVertex (&v)[3], int width, int height, std::int32_t local,
+bool setup_triangle(const SnappedVertex (&v)[3], int width, int height, std::int32_t id,
                     TriangleSetup& out, const SnappedVertex (*plane)[3] = nullptr);
 
 // Twice the signed area of a snapped triangle, in (1/256 pixel)^2.
@@ -165,21 +165,39 @@ inline float plane_depth(const TriangleSetup& t, int di, int dj) {
     return (t.d_origin + dx) + dy;
 }
 
+struct Framebuffer;
+
+// The parts of setup_triangle and rasterize_scalar that the kernels' path
+// for one-pixel triangles shares: the depth plane through the corners p
+// (the box origin out.i0, out.j0 must be set), and the depth test and write
+// of the covered pixel (i0 + di, j0 + dj).
+void setup_depth(const SnappedVertex (&p)[3], TriangleSetup& out);
+void write_pixel(const TriangleSetup& t, int di, int dj, Framebuffer& fb);
+
 // The framebuffer during a render: reversed depth as float bits (all are
-// >= +0, so their bits order like the floats; larger is nearer) and the
-// ItemSet index, per pixel.
+// >= +0, so their bits order like the floats; larger is nearer) and the id,
+// per pixel. Ids compare as int32: real ones are below 2^31, and the empty
+// one (kNoItem, -1) never meets a drawn depth in a tie.
 struct Framebuffer {
     int width = 0, height = 0;
     std::vector<std::int32_t> depth_bits;
-    std::vector<std::int32_t> local;
+    // ids as uint32 so that they can move to an ItemBuffer without a copy;
+    // compared as int32.
+    std::vector<std::uint32_t> ids;
 
     // Vector loads and stores of a row's last pixels may reach this far past
     // the last pixel.
     static constexpr std::size_t kPadding = 64;
-    // Below every depth drawn (the bits of -0, which drawing never stores).
-    static constexpr std::int32_t kEmptyDepth = std::numeric_limits<std::int32_t>::min();
-    static constexpr std::int32_t kEmptyLocal = std::numeric_limits<std::int32_t>::max();
+    // Below every depth drawn (drawn ones are >= +0, whose bits are >= 0),
+    // and a byte pattern, so that clearing is a memset.
+    static constexpr std::int32_t kEmptyDepth = std::int32_t(0x80808080u);
+    static constexpr std::int32_t kEmptyId = -1;  // kNoItem
 
+    // Takes the ItemBuffer's id storage (to reuse its allocation), and gives
+    // it back holding the picture, trimmed to width * height.
+    void take_ids_from(ItemBuffer& out);
+    void hand_ids_to(ItemBuffer& out);
+    [[nodiscard]] std::int32_t* id_data() { return reinterpret_cast<std::int32_t*>(ids.data()); }
     void reset(int w, int h);
 };
 
@@ -192,7 +210,7 @@ void rasterize_scalar(const TriangleSetup& t, Framebuffer& fb);
 // (Sutherland-Hodgman, in float, in a fixed order) and sets up each
 // triangle of the resulting fan; `draw` is called with each TriangleSetup.
 template <typename Draw>
-void clip_and_draw(const ViewConstants& vc, const ClipVertex (&corners)[3], std::int32_t local,
+void clip_and_draw(const ViewConstants& vc, const ClipVertex (&corners)[3], std::int32_t id,
                    Draw&& draw);
 
 // Renders `items` into `fb` with the scalar reference path, the triangles
@@ -200,8 +218,9 @@ void clip_and_draw(const ViewConstants& vc, const ClipVertex (&corners)[3], std:
 void render_reference(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
                       std::span<const std::uint32_t> order = {});
 
-// Turns the framebuffer into an ItemBuffer with the items' global ids.
-void resolve(const Framebuffer& fb, const ItemSet& items, ItemBuffer& out);
+// Fills an ItemBuffer from the framebuffer: its ids are handed over without a
+// copy; depth (window depth = 1 - reversed) only when out.with_depth.
+void resolve(Framebuffer& fb, ItemBuffer& out);
 
 }  // namespace rc5d::raster::detail
 

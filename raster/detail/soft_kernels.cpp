@@ -7,6 +7,8 @@
 #define HWY_TARGET_INCLUDE "raster/detail/soft_kernels.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 
+#include <limits>
+
 #include <hwy/highway.h>
 
 #include "raster/detail/soft_common.h"
@@ -23,9 +25,80 @@ using DI = hn::RebindToSigned<DF>;
 using VF = hn::Vec<DF>;
 using VI = hn::Vec<DI>;
 
+// Draws the one-pixel triangles of a batch (lanes `single`: fast route, box
+// holding the one pixel centre (i0, j0)), deciding coverage in SIMD. It makes
+// exactly setup_triangle's decisions: a one-pixel box means every corner lies
+// within 256 units of that centre, so with r = corner - centre the edge
+// function there is -(dX r_a.y - dY r_a.x) (no rounding: 256 D - C), and the
+// area and edge products fit in 32 bits. Depth and the write are shared
+// scalar code, lane by lane.
+template <typename Mask>
+void draw_single_pixels(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI i0, VI j0,
+                        Mask single, const std::uint32_t* ids, Framebuffer& fb) {
+    const DF df;
+    const DI di;
+    const VI zero = hn::Zero(di);
+    const VI cx = hn::ShiftLeft<kSubpixelBits>(i0), cy = hn::ShiftLeft<kSubpixelBits>(j0);
+    VI rx[3], ry[3];
+    VF rd[3] = {d[0], d[1], d[2]};
+    for (int k = 0; k < 3; ++k) {
+        rx[k] = hn::Sub(x[k], cx);
+        ry[k] = hn::Sub(y[k], cy);
+    }
+    const VI area = hn::Sub(hn::Mul(hn::Sub(rx[1], rx[0]), hn::Sub(ry[2], ry[0])),
+                            hn::Mul(hn::Sub(rx[2], rx[0]), hn::Sub(ry[1], ry[0])));
+    const auto flip = hn::Lt(area, zero);
+    const VI x1 = hn::IfThenElse(flip, rx[2], rx[1]), x2 = hn::IfThenElse(flip, rx[1], rx[2]);
+    const VI y1 = hn::IfThenElse(flip, ry[2], ry[1]), y2 = hn::IfThenElse(flip, ry[1], ry[2]);
+    const auto flip_f = hn::RebindMask(df, flip);
+    const VF d1 = hn::IfThenElse(flip_f, rd[2], rd[1]), d2 = hn::IfThenElse(flip_f, rd[1], rd[2]);
+    rx[1] = x1;
+    rx[2] = x2;
+    ry[1] = y1;
+    ry[2] = y2;
+    rd[1] = d1;
+    rd[2] = d2;
+    auto inside = hn::And(hn::RebindMask(di, single), hn::Not(hn::Eq(area, zero)));
+    for (int k = 0; k < 3; ++k) {
+        const int b = k == 2 ? 0 : k + 1;
+        const VI dx = hn::Sub(rx[b], rx[k]), dy = hn::Sub(ry[b], ry[k]);
+        const VI r = hn::Sub(hn::Mul(dx, ry[k]), hn::Mul(dy, rx[k]));
+        const auto top_left = hn::Or(hn::And(hn::Eq(dy, zero), hn::Gt(dx, zero)), hn::Lt(dy, zero));
+        inside = hn::And(inside, hn::Or(hn::Lt(r, zero), hn::And(top_left, hn::Eq(r, zero))));
+    }
+    if (hn::AllFalse(di, inside)) return;
+
+    // Per covered lane: the oriented corners back in absolute units.
+    constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(float);
+    alignas(64) std::int32_t lx[3][kMax], ly[3][kMax], pi[kMax], pj[kMax], mask[kMax];
+    alignas(64) float ld[3][kMax];
+    for (int k = 0; k < 3; ++k) {
+        hn::Store(hn::Add(rx[k], cx), di, lx[k]);
+        hn::Store(hn::Add(ry[k], cy), di, ly[k]);
+        hn::Store(rd[k], df, ld[k]);
+    }
+    hn::Store(i0, di, pi);
+    hn::Store(j0, di, pj);
+    hn::Store(hn::VecFromMask(di, inside), di, mask);
+    for (std::size_t lane = 0; lane < hn::Lanes(di); ++lane) {
+        if (mask[lane] == 0) continue;
+        const SnappedVertex v[3] = {{lx[0][lane], ly[0][lane], ld[0][lane]},
+                                    {lx[1][lane], ly[1][lane], ld[1][lane]},
+                                    {lx[2][lane], ly[2][lane], ld[2][lane]}};
+        TriangleSetup t;
+        t.i0 = t.i1 = pi[lane];
+        t.j0 = t.j1 = pj[lane];
+        setup_depth(v, t);
+        t.id = static_cast<std::int32_t>(ids[lane]);
+        write_pixel(t, 0, 0, fb);
+    }
+}
+
 // Front end: clip coordinates, route, and (for the fast route) projected and
-// snapped corners, for every triangle of the set.
-void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& out) {
+// snapped corners, for every triangle of the set. With `fb`, the one-pixel
+// triangles are drawn here and then, and not passed on.
+void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& out,
+               Framebuffer* fb) {
     const DF df;
     const DI di;
     const std::size_t lanes = hn::Lanes(df);
@@ -42,12 +115,21 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
     const VF half = hn::Set(df, 0.5f), scale = hn::Set(df, float(kSubpixelScale));
     const VF magic = hn::Set(df, kRoundMagic);
     const VF zero = hn::Zero(df);
+    const VI round_up = hn::Set(di, kSubpixelScale - 1);
+    const VI zero_i = hn::Zero(di);
+    const VI last_column = hn::Set(di, vc.width - 1), last_row = hn::Set(di, vc.height - 1);
+    const VI iota = hn::Iota(di, 0);
+    std::size_t live_count = 0;
 
     for (std::size_t base = 0; base < n; base += lanes) {
+        VI min_x = hn::Set(di, std::numeric_limits<std::int32_t>::max()), max_x = hn::Neg(min_x);
+        VI min_y = min_x, max_y = max_x;
         auto all_left = hn::FirstN(df, n - base), all_right = all_left, all_bottom = all_left,
              all_top = all_left, all_near = all_left, all_far = all_left;
         auto clip = hn::FirstN(df, 0);  // none yet
         const auto valid = hn::FirstN(df, n - base);
+        VI snapped_x[3], snapped_y[3];
+        VF snapped_d[3];
         for (int c = 0; c < 3; ++c) {
             const VF x = hn::LoadU(df, items.corner(c, 0) + base);
             const VF y = hn::LoadU(df, items.corner(c, 1) + base);
@@ -81,20 +163,47 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
             const VF sy = hn::Mul(hn::Sub(wy, half), scale);
             const VF rx = hn::Sub(hn::Add(sx, magic), magic);
             const VF ry = hn::Sub(hn::Add(sy, magic), magic);
-            hn::StoreU(hn::ConvertTo(di, rx), di, out.x[c].data() + base);
-            hn::StoreU(hn::ConvertTo(di, ry), di, out.y[c].data() + base);
+            const VI ix = hn::ConvertTo(di, rx), iy = hn::ConvertTo(di, ry);
+            min_x = hn::Min(min_x, ix);
+            max_x = hn::Max(max_x, ix);
+            min_y = hn::Min(min_y, iy);
+            max_y = hn::Max(max_y, iy);
+            snapped_x[c] = ix;
+            snapped_y[c] = iy;
+            snapped_d[c] = depth;
+            hn::StoreU(ix, di, out.x[c].data() + base);
+            hn::StoreU(iy, di, out.y[c].data() + base);
             hn::StoreU(depth, df, out.d[c].data() + base);
         }
         const auto culled = hn::Or(hn::Or(hn::Or(all_left, all_right), hn::Or(all_bottom, all_top)),
                                    hn::Or(all_near, all_far));
-        const auto live = hn::AndNot(culled, valid);
+        // Fast-route triangles whose box holds no pixel centre of the
+        // viewport go no further (setup_triangle would reject them too).
+        const VI i0 = hn::Max(zero_i, hn::ShiftRight<kSubpixelBits>(hn::Add(min_x, round_up)));
+        const VI i1 = hn::Min(last_column, hn::ShiftRight<kSubpixelBits>(max_x));
+        const VI j0 = hn::Max(zero_i, hn::ShiftRight<kSubpixelBits>(hn::Add(min_y, round_up)));
+        const VI j1 = hn::Min(last_row, hn::ShiftRight<kSubpixelBits>(max_y));
+        const auto empty = hn::RebindMask(df, hn::Or(hn::Gt(i0, i1), hn::Gt(j0, j1)));
+        auto single = hn::And(hn::Eq(i0, i1), hn::Eq(j0, j1));
+        auto live = hn::AndNot(hn::Or(culled, hn::AndNot(clip, empty)), valid);
+        if (fb != nullptr) {
+            const auto drawn = hn::AndNot(clip, hn::And(live, hn::RebindMask(df, single)));
+            if (!hn::AllFalse(df, drawn)) {
+                draw_single_pixels(snapped_x, snapped_y, snapped_d, i0, j0, drawn,
+                                   items.ids().data() + base, *fb);
+                live = hn::AndNot(drawn, live);
+            }
+        }
         const VI route_clip = hn::Set(di, static_cast<std::int32_t>(Route::kClip));
         const VI route_fast = hn::Set(di, static_cast<std::int32_t>(Route::kFast));
         const VI routes =
             hn::IfThenElseZero(hn::RebindMask(di, live),
                                hn::IfThenElse(hn::RebindMask(di, clip), route_clip, route_fast));
         hn::StoreU(routes, di, out.route.data() + base);
+        live_count += hn::CompressStore(hn::Add(hn::Set(di, std::int32_t(base)), iota),
+                                        hn::RebindMask(di, live), di, out.live.data() + live_count);
     }
+    out.live_count = live_count;
 }
 
 // Covers the pixels of one triangle whose edge functions fit in 32 bits,
@@ -107,7 +216,7 @@ void rasterize_rows(const TriangleSetup& t, Framebuffer& fb) {
     const VI iota = hn::Iota(di, 0);
     const VI zero = hn::Zero(di);
     const VF zero_f = hn::Zero(df), one_f = hn::Set(df, 1.0f);
-    const VI local = hn::Set(di, t.local);
+    const VI id = hn::Set(di, t.id);
     const VI last = hn::Set(di, t.i1 - t.i0);
     const VF d_origin = hn::Set(df, t.d_origin), d_dx = hn::Set(df, t.d_dx);
     VI step_x[3];
@@ -136,22 +245,24 @@ void rasterize_rows(const TriangleSetup& t, Framebuffer& fb) {
             const auto ok = hn::And(inside, hn::RebindMask(di, hn::Ge(d, zero_f)));
             d = hn::Add(hn::IfThenElse(hn::Lt(d, one_f), d, one_f), zero_f);
             std::int32_t* depth = fb.depth_bits.data() + row + std::size_t(i);
-            std::int32_t* owner = fb.local.data() + row + std::size_t(i);
+            std::int32_t* owner = fb.id_data() + row + std::size_t(i);
             const VI d_bits = hn::BitCast(di, d);
             const VI old_d = hn::LoadU(di, depth);
             const VI old_owner = hn::LoadU(di, owner);
             const auto nearer = hn::Or(hn::Gt(d_bits, old_d),
-                                       hn::And(hn::Eq(d_bits, old_d), hn::Lt(local, old_owner)));
+                                       hn::And(hn::Eq(d_bits, old_d), hn::Lt(id, old_owner)));
             const auto win = hn::And(ok, nearer);
             hn::BlendedStore(d_bits, win, di, depth);
-            hn::BlendedStore(local, win, di, owner);
+            hn::BlendedStore(id, win, di, owner);
         }
     }
 }
 
 void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
                  FrontEndScratch& scratch, std::span<const std::uint32_t> order) {
-    front_end(items, vc, scratch);
+    // The one-pixel path draws in batch order, so an explicit order (a test
+    // of order independence) sends every triangle down the general path.
+    front_end(items, vc, scratch, order.empty() ? &fb : nullptr);
     auto draw = [&](const TriangleSetup& setup) {
         if (setup.fits_int32) {
             rasterize_rows(setup, fb);
@@ -159,26 +270,51 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
             rasterize_scalar(setup, fb);
         }
     };
-    for (std::size_t n = 0; n < items.size(); ++n) {
-        const std::size_t k = order.empty() ? n : order[n];
+    const std::size_t count = order.empty() ? scratch.live_count : items.size();
+    for (std::size_t n = 0; n < count; ++n) {
+        const std::size_t k = order.empty() ? std::size_t(scratch.live[n]) : order[n];
         const auto route = static_cast<Route>(scratch.route[k]);
         if (route == Route::kCulled) continue;
-        const auto local = static_cast<std::int32_t>(k);
+        const auto id = static_cast<std::int32_t>(items.ids()[k]);
         if (route == Route::kFast) {
             const SnappedVertex snapped[3] = {{scratch.x[0][k], scratch.y[0][k], scratch.d[0][k]},
                                               {scratch.x[1][k], scratch.y[1][k], scratch.d[1][k]},
                                               {scratch.x[2][k], scratch.y[2][k], scratch.d[2][k]}};
             TriangleSetup setup;
-            if (setup_triangle(snapped, vc.width, vc.height, local, setup)) draw(setup);
+            if (setup_triangle(snapped, vc.width, vc.height, id, setup)) draw(setup);
         } else {
             ClipVertex corners[3];
             for (int c = 0; c < 3; ++c) {
                 corners[c] = to_clip(vc, items.corner(c, 0)[k], items.corner(c, 1)[k],
                                      items.corner(c, 2)[k]);
             }
-            clip_and_draw(vc, corners, local, draw);
+            clip_and_draw(vc, corners, id, draw);
         }
     }
+}
+
+void resolve_simd(Framebuffer& fb, ItemBuffer& out) {
+    const DF df;
+    const DI di;
+    const std::size_t lanes = hn::Lanes(df);
+    out.width = fb.width;
+    out.height = fb.height;
+    const std::size_t pixels = std::size_t(fb.width) * std::size_t(fb.height);
+    if (out.with_depth) {
+        out.depth.resize(pixels + lanes);  // whole vectors; trimmed below
+        const VI empty = hn::Set(di, Framebuffer::kEmptyId);
+        const VF one = hn::Set(df, 1.0f);
+        for (std::size_t p = 0; p < pixels; p += lanes) {
+            const VI ids = hn::LoadU(di, fb.id_data() + p);
+            const VF d = hn::BitCast(df, hn::LoadU(di, fb.depth_bits.data() + p));
+            const auto is_empty = hn::RebindMask(df, hn::Eq(ids, empty));
+            hn::StoreU(hn::IfThenElse(is_empty, one, hn::Sub(one, d)), df, out.depth.data() + p);
+        }
+        out.depth.resize(pixels);
+    } else {
+        out.depth.clear();
+    }
+    fb.hand_ids_to(out);
 }
 
 }  // namespace HWY_NAMESPACE
@@ -189,6 +325,11 @@ HWY_AFTER_NAMESPACE();
 namespace rc5d::raster::detail {
 
 HWY_EXPORT(render_simd);
+HWY_EXPORT(resolve_simd);
+
+void resolve_dispatch(Framebuffer& fb, ItemBuffer& out) {
+    HWY_DYNAMIC_DISPATCH(resolve_simd)(fb, out);
+}
 
 void render_dispatch(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
                      FrontEndScratch& scratch, std::span<const std::uint32_t> order) {

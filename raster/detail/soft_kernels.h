@@ -10,11 +10,14 @@
 
 namespace rc5d::raster::detail {
 
-// The front end's output, one entry per triangle (padded).
+// The front end's output, one entry per triangle (padded), and the
+// triangles that go on, in order.
 struct FrontEndScratch {
     std::vector<std::int32_t> x[3], y[3];
     std::vector<float> d[3];
     std::vector<std::int32_t> route;
+    std::vector<std::int32_t> live;
+    std::size_t live_count = 0;
 
     void resize(std::size_t n) {
         for (int c = 0; c < 3; ++c) {
@@ -23,6 +26,7 @@ struct FrontEndScratch {
             d[c].resize(n);
         }
         route.resize(n);
+        live.resize(n + 64);  // compressed stores may write a whole vector
     }
 };
 
@@ -31,6 +35,9 @@ struct FrontEndScratch {
 // items' order. The result does not depend on the order (tested).
 void render_dispatch(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
                      FrontEndScratch& scratch, std::span<const std::uint32_t> order = {});
+
+// resolve() with vectors (the same result).
+void resolve_dispatch(Framebuffer& fb, ItemBuffer& out);
 
 struct SimdTarget {
     std::int64_t bits;

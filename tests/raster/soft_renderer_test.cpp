@@ -216,11 +216,13 @@ TEST(SoftRenderer, EverySimdTargetMatchesTheScalarReferenceBitForBit) {
         for (const auto& view : mixed_views(s, rng, 12)) {
             for (const ItemSet* items : {&all, &subset}) {
                 ItemBuffer expected;
+                expected.with_depth = true;
                 reference.render(*items, view.view, expected);
                 for (const auto& target : targets) {
                     SoftRenderer::force_simd_target(target.bits);
                     SoftRenderer simd;
                     ItemBuffer got;
+                    got.with_depth = true;
                     simd.render(*items, view.view, got);
                     expect_identical(got, expected, name + " " + view.name + " on " + target.name);
                     ++compared;
@@ -252,11 +254,11 @@ TEST(SoftRenderer, TheResultDoesNotDependOnDrawingOrder) {
                 }
                 again.reset(vc.width, vc.height);
                 detail::render_dispatch(items, vc, again, scratch, order);
-                ASSERT_EQ(again.local, first.local) << name << " " << view.name;
+                ASSERT_EQ(again.ids, first.ids) << name << " " << view.name;
                 ASSERT_EQ(again.depth_bits, first.depth_bits) << name << " " << view.name;
                 again.reset(vc.width, vc.height);
                 detail::render_reference(items, vc, again, order);
-                ASSERT_EQ(again.local, first.local) << name << " " << view.name << " reference";
+                ASSERT_EQ(again.ids, first.ids) << name << " " << view.name << " reference";
             }
         }
     }
@@ -307,6 +309,7 @@ TEST(SoftRenderer, HostileTrianglesNeitherCrashNorBreakTheInvariants) {
             const scene::PinholeCamera camera(vp, w, h);
             const View view = camera_view(camera, scale * 1e-3, scale * 1e4);
             ItemBuffer a, b;
+            a.with_depth = b.with_depth = true;
             simd.render(items, view, a);
             reference.render(items, view, b);
             expect_identical(a, b, "hostile scale " + std::to_string(scale));

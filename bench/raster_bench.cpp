@@ -1,0 +1,311 @@
+// Item buffers per second: SoftRenderer against OsmesaRenderer (llvmpipe in
+// the calling thread), Embree ray casting (rtcIntersect16 packets of 4x4
+// pixels, scene built once) and our BVH, all on one thread, on the same
+// views: real viewpoints and point-sample frusta of random 5D cells, at 32^2
+// to 512^2, drawing the first 1,000 or 10,000 triangles or the whole scene.
+// Soft is checked against its scalar reference and against OSMesa before it
+// is timed; the ratios to soft are printed at the end.
+//
+//   build/release/bench/raster_bench [--benchmark_filter=soft/bunny/camera/1000]
+#include <benchmark/benchmark.h>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
+#include "bench_support.h"
+#include "raster/soft_renderer.h"
+#include "raster/view.h"
+#include "scene/camera.h"
+#include "scene/obj.h"
+#include "scene/random.h"
+#include "scene/rooms.h"
+#include "scene/views.h"
+#include "tracer/bvh.h"
+
+#if defined(RC5D_HAVE_OSMESA)
+#include "raster/osmesa_renderer.h"
+#endif
+#if defined(RC5D_HAVE_EMBREE)
+#include "embree_scene.h"
+#endif
+
+namespace rc5d::bench {
+namespace {
+
+using raster::ItemBuffer;
+using raster::ItemSet;
+using raster::View;
+
+constexpr int kViewsPerKind = 4;
+
+// A view that can be rasterised at any size and ray cast pixel by pixel.
+struct BenchView {
+    std::function<View(int, int)> view;
+    std::function<Ray(int, int, int, int)> ray;  // (i, j, width, height)
+};
+
+struct BenchScene {
+    std::string name;
+    scene::Scene scene;
+    std::vector<BenchView> camera;
+    std::vector<BenchView> point;
+};
+
+std::vector<BenchView> camera_views(const scene::Scene& s,
+                                    const std::vector<scene::Viewpoint>& viewpoints) {
+    const double diagonal = glm::length(glm::dvec3(s.bounds().extent()));
+    std::vector<BenchView> out;
+    for (int k = 0; k < kViewsPerKind; ++k) {
+        const scene::Viewpoint vp = viewpoints[std::size_t(k) % viewpoints.size()];
+        const double far = glm::length(vp.position - glm::dvec3(s.bounds().centre())) + diagonal;
+        out.push_back({[vp, far](int w, int h) {
+                           return raster::camera_view(scene::PinholeCamera(vp, w, h), far * 1e-4,
+                                                      far);
+                       },
+                       [vp](int i, int j, int w, int h) {
+                           return scene::PinholeCamera(vp, w, h).ray(i, j);
+                       }});
+    }
+    return out;
+}
+
+// Point-samples from the exit face of random cells 2 to 6 splits deep.
+std::vector<BenchView> point_views(const scene::Scene& s, std::uint64_t seed) {
+    Rng rng(seed);
+    const double diagonal = glm::length(glm::dvec3(s.bounds().extent()));
+    std::vector<BenchView> out;
+    while (out.size() < kViewsPerKind) {
+        glm::dvec3 lo(s.bounds().lo), hi(s.bounds().hi);
+        double u0 = -1, u1 = 1, v0 = -1, v1 = 1;
+        const int splits = 2 + int(rng.below(5));
+        for (int k = 0; k < splits; ++k) {
+            const std::uint32_t dim = rng.below(5);
+            const bool upper = rng.below(2) == 1;
+            auto halve = [&](double& a, double& b) { (upper ? a : b) = 0.5 * (a + b); };
+            if (dim < 3) halve(lo[int(dim)], hi[int(dim)]);
+            if (dim == 3) halve(u0, u1);
+            if (dim == 4) halve(v0, v1);
+        }
+        raster::PointSample p;
+        p.face = raster::DirectionFace{int(rng.below(6))};
+        for (int k = 0; k < 3; ++k) p.origin[k] = rng.uniform(lo[k], hi[k]);
+        p.origin[p.face.axis()] = p.face.sign() > 0 ? hi[p.face.axis()] : lo[p.face.axis()];
+        p.u0 = u0;
+        p.u1 = u1;
+        p.v0 = v0;
+        p.v1 = v1;
+        p.near = 1e-4 * diagonal;
+        p.far = 2.0 * diagonal;
+        out.push_back({[p](int w, int h) { return p.view(w, h); },
+                       [p](int i, int j, int w, int h) { return p.pixel_ray(i, j, w, h); }});
+    }
+    return out;
+}
+
+std::vector<std::unique_ptr<BenchScene>> load_scenes() {
+    std::vector<std::unique_ptr<BenchScene>> scenes;
+    auto add = [&](std::string name, scene::Scene s, const std::vector<scene::Viewpoint>& views) {
+        auto b = std::make_unique<BenchScene>();
+        b->name = std::move(name);
+        b->scene = std::move(s);
+        b->camera = camera_views(b->scene, views);
+        b->point = point_views(b->scene, 7);
+        scenes.push_back(std::move(b));
+    };
+    if (const auto bunny = shared_scene("stanford-bunny.obj")) {
+        add("bunny", scene::load_obj(*bunny),
+            scene::load_views(bunny->parent_path() / "stanford-bunny.views"));
+    }
+    scene::RoomsScene rooms = scene::generate_rooms({});
+    add("rooms", std::move(rooms.scene), rooms.views);
+    return scenes;
+}
+
+std::vector<std::uint32_t> first_ids(const scene::Scene& s, std::uint32_t count) {
+    std::vector<std::uint32_t> ids(std::min(count, s.triangle_count()));
+    for (std::uint32_t i = 0; i < ids.size(); ++i) ids[i] = i;
+    return ids;
+}
+
+// The subset as a scene of its own (triangle k is ids[k]), for ray casters.
+scene::Scene subset_scene(const scene::Scene& s, const std::vector<std::uint32_t>& ids) {
+    std::vector<scene::Triangle> triangles;
+    for (std::uint32_t id : ids) triangles.push_back(s.triangles()[id]);
+    return scene::Scene(std::vector<glm::vec3>(s.positions().begin(), s.positions().end()),
+                        std::move(triangles), "subset");
+}
+
+struct Case {
+    const BenchScene* scene;
+    const std::vector<BenchView>* views;
+    std::uint32_t triangles;  // first this many, or all
+    int size;
+};
+
+void report(benchmark::State& state, const Case& c, std::size_t drawn) {
+    state.counters["renders/s"] =
+        benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["Mtris/s"] =
+        benchmark::Counter(double(drawn) * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["Mpixels/s"] = benchmark::Counter(double(c.size) * c.size * 1e-6,
+                                                     benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void soft(benchmark::State& state, Case c) {
+    const auto ids = first_ids(c.scene->scene, c.triangles);
+    const ItemSet items(c.scene->scene, ids);
+    std::vector<View> views;
+    for (const BenchView& v : *c.views) views.push_back(v.view(c.size, c.size));
+    raster::SoftRenderer renderer;
+    ItemBuffer out, reference_out;
+    // The kernel must be right before it is timed: its scalar reference.
+    raster::SoftRenderer reference(raster::SoftConfig{.simd = false});
+    renderer.render(items, views[0], out);
+    reference.render(items, views[0], reference_out);
+    if (out.ids != reference_out.ids) {
+        state.SkipWithError("SIMD kernels disagree with the scalar reference");
+        return;
+    }
+#if defined(RC5D_HAVE_OSMESA)
+    raster::OsmesaRenderer gl;
+    std::size_t same = 0, covered = 0;
+    for (const View& v : views) {
+        ItemBuffer a, b;
+        renderer.render(items, v, a);
+        gl.render(items, v, b);
+        for (std::size_t p = 0; p < a.ids.size(); ++p) {
+            if (a.ids[p] == kNoItem && b.ids[p] == kNoItem) continue;
+            ++covered;
+            same += a.ids[p] == b.ids[p] ? 1 : 0;
+        }
+    }
+    state.counters["agree"] = covered ? double(same) / double(covered) : 1.0;
+#endif
+    std::size_t k = 0;
+    for (auto _ : state) {
+        renderer.render(items, views[k++ % views.size()], out);
+        benchmark::DoNotOptimize(out.ids.data());
+    }
+    report(state, c, items.size());
+}
+
+#if defined(RC5D_HAVE_OSMESA)
+void osmesa(benchmark::State& state, Case c) {
+    const auto ids = first_ids(c.scene->scene, c.triangles);
+    const ItemSet items(c.scene->scene, ids);
+    std::vector<View> views;
+    for (const BenchView& v : *c.views) views.push_back(v.view(c.size, c.size));
+    raster::OsmesaRenderer renderer;
+    ItemBuffer out;
+    // llvmpipe compiles its shaders on the first frames.
+    for (int warm = 0; warm < 8; ++warm)
+        renderer.render(items, views[std::size_t(warm) % views.size()], out);
+    std::size_t k = 0;
+    for (auto _ : state) {
+        renderer.render(items, views[k++ % views.size()], out);
+        benchmark::DoNotOptimize(out.ids.data());
+    }
+    report(state, c, items.size());
+}
+#endif
+
+// The rays of every view at this size, generated before timing.
+std::vector<std::vector<Ray>> view_rays(const Case& c) {
+    std::vector<std::vector<Ray>> rays;
+    for (const BenchView& v : *c.views) {
+        std::vector<Ray> r;
+        r.reserve(std::size_t(c.size) * std::size_t(c.size));
+        for (int j = 0; j < c.size; ++j) {
+            for (int i = 0; i < c.size; ++i) r.push_back(v.ray(i, j, c.size, c.size));
+        }
+        rays.push_back(std::move(r));
+    }
+    return rays;
+}
+
+void bvh(benchmark::State& state, Case c) {
+    const auto ids = first_ids(c.scene->scene, c.triangles);
+    const scene::Scene sub = subset_scene(c.scene->scene, ids);
+    const tracer::Bvh accel(sub);
+    const auto rays = view_rays(c);
+    std::vector<std::uint32_t> out(std::size_t(c.size) * std::size_t(c.size));
+    std::size_t k = 0;
+    for (auto _ : state) {
+        const std::vector<Ray>& r = rays[k++ % rays.size()];
+        for (std::size_t p = 0; p < r.size(); ++p) out[p] = accel.closest_hit(r[p]).id;
+        benchmark::DoNotOptimize(out.data());
+    }
+    report(state, c, ids.size());
+}
+
+#if defined(RC5D_HAVE_EMBREE)
+void embree(benchmark::State& state, Case c) {
+    const auto ids = first_ids(c.scene->scene, c.triangles);
+    const EmbreeScene accel(c.scene->scene, ids);
+    const int n = c.size;
+    // Rays in 4 x 4 pixel tiles, so that each packet is coherent.
+    std::vector<std::vector<Ray>> rays;
+    for (const std::vector<Ray>& view : view_rays(c)) {
+        std::vector<Ray> tiled;
+        for (int ty = 0; ty < n; ty += 4) {
+            for (int tx = 0; tx < n; tx += 4) {
+                for (int j = ty; j < std::min(n, ty + 4); ++j) {
+                    for (int i = tx; i < std::min(n, tx + 4); ++i) {
+                        tiled.push_back(view[std::size_t(j) * std::size_t(n) + std::size_t(i)]);
+                    }
+                }
+            }
+        }
+        rays.push_back(std::move(tiled));
+    }
+    std::vector<std::uint32_t> out(std::size_t(n) * std::size_t(n) + 16);
+    std::size_t k = 0;
+    for (auto _ : state) {
+        const std::vector<Ray>& r = rays[k++ % rays.size()];
+        for (std::size_t p = 0; p < r.size(); p += 16) {
+            accel.closest16(&r[p], int(std::min<std::size_t>(16, r.size() - p)), &out[p]);
+        }
+        benchmark::DoNotOptimize(out.data());
+    }
+    report(state, c, ids.size());
+}
+#endif
+
+}  // namespace
+}  // namespace rc5d::bench
+
+int main(int argc, char** argv) {
+    using namespace rc5d::bench;
+    benchmark::Initialize(&argc, argv);
+    const auto scenes = load_scenes();
+    for (const auto& s : scenes) {
+        for (const auto& [kind, views] :
+             {std::pair{"camera", &s->camera}, std::pair{"point", &s->point}}) {
+            for (std::uint32_t triangles : {1000u, 10000u, 0xFFFFFFFFu}) {
+                const std::string subset =
+                    triangles == 0xFFFFFFFFu ? "all" : std::to_string(triangles);
+                for (int size : {32, 64, 128, 256, 512}) {
+                    const Case c{s.get(), views, triangles, size};
+                    const std::string name =
+                        s->name + "/" + kind + "/" + subset + "/" + std::to_string(size);
+                    benchmark::RegisterBenchmark(("soft/" + name).c_str(), soft, c);
+#if defined(RC5D_HAVE_OSMESA)
+                    benchmark::RegisterBenchmark(("osmesa/" + name).c_str(), osmesa, c);
+#endif
+#if defined(RC5D_HAVE_EMBREE)
+                    benchmark::RegisterBenchmark(("embree16/" + name).c_str(), embree, c);
+#endif
+                    benchmark::RegisterBenchmark(("bvh/" + name).c_str(), bvh, c);
+                }
+            }
+        }
+    }
+    RatioReporter reporter("renders/s", "soft");
+    benchmark::RunSpecifiedBenchmarks(&reporter);
+    benchmark::Shutdown();
+    return 0;
+}
