@@ -120,6 +120,8 @@ void Framebuffer::reset(int w, int h) {
     static_assert(kEmptyDepth == std::int32_t(0x80808080u) && kNoItem == 0xFFFFFFFFu);
     depth_bits.resize(pixels);
     std::memset(depth_bits.data(), 0x80, pixels * sizeof(std::int32_t));
+    blocks_x = (w + kBlock - 1) / kBlock;
+    coarse.assign(std::size_t(blocks_x) * std::size_t((h + kBlock - 1) / kBlock), -1.0f);
     ids.assign(pixels, kNoItem);
 }
 

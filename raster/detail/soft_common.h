@@ -184,6 +184,12 @@ struct Framebuffer {
     // ids as uint32 so that they can move to an ItemBuffer without a copy;
     // compared as int32.
     std::vector<std::uint32_t> ids;
+    // Coarse depth of kBlock x kBlock pixel blocks: every pixel of the block
+    // holds at least this reversed depth (the SIMD path's occlusion test;
+    // -1 until a triangle covers the whole block).
+    static constexpr int kBlock = 16;
+    int blocks_x = 0;
+    std::vector<float> coarse;
 
     // Vector loads and stores of a row's last pixels may reach this far past
     // the last pixel.

@@ -7,6 +7,8 @@
 #define HWY_TARGET_INCLUDE "raster/detail/soft_kernels.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include <hwy/highway.h>
@@ -19,6 +21,9 @@ HWY_BEFORE_NAMESPACE();
 namespace rc5d::raster::detail {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
+
+// Boxes larger than this many pixels are drawn block by block.
+constexpr int kBlockedArea = 2 * Framebuffer::kBlock * Framebuffer::kBlock;
 
 using DF = hn::ScalableTag<float>;
 using DI = hn::RebindToSigned<DF>;
@@ -119,6 +124,8 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
     const VI zero_i = hn::Zero(di);
     const VI last_column = hn::Set(di, vc.width - 1), last_row = hn::Set(di, vc.height - 1);
     const VI iota = hn::Iota(di, 0);
+    const VI one_i = hn::Set(di, 1), blocked_area = hn::Set(di, kBlockedArea);
+    const VF two = hn::Set(df, 2.0f);
     std::size_t live_count = 0;
 
     for (std::size_t base = 0; base < n; base += lanes) {
@@ -184,6 +191,13 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
         const VI j0 = hn::Max(zero_i, hn::ShiftRight<kSubpixelBits>(hn::Add(min_y, round_up)));
         const VI j1 = hn::Min(last_row, hn::ShiftRight<kSubpixelBits>(max_y));
         const auto empty = hn::RebindMask(df, hn::Or(hn::Gt(i0, i1), hn::Gt(j0, j1)));
+        const VI box_area =
+            hn::Mul(hn::Add(hn::Sub(i1, i0), one_i), hn::Add(hn::Sub(j1, j0), one_i));
+        const VF nearest = hn::Max(hn::Max(snapped_d[0], snapped_d[1]), snapped_d[2]);
+        const auto clip_i = hn::RebindMask(di, clip);
+        hn::StoreU(hn::IfThenElse(clip, two, nearest), df, out.nearest.data() + base);
+        hn::StoreU(hn::VecFromMask(di, hn::Or(clip_i, hn::Gt(box_area, blocked_area))), di,
+                   out.large.data() + base);
         auto single = hn::And(hn::Eq(i0, i1), hn::Eq(j0, j1));
         auto live = hn::AndNot(hn::Or(culled, hn::AndNot(clip, empty)), valid);
         if (fb != nullptr) {
@@ -206,54 +220,187 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
     out.live_count = live_count;
 }
 
-// Covers the pixels of one triangle whose edge functions fit in 32 bits,
-// a row at a time, Lanes() pixels at once. Integer arithmetic wraps, so an
-// intermediate that overflows still yields the exact in-range result.
-void rasterize_rows(const TriangleSetup& t, Framebuffer& fb) {
+// What the span loops of one triangle share.
+struct SpanConstants {
+    VI iota, zero, id;
+    VI step_x[3];
+    VF zero_f, one_f, d_origin, d_dx;
+    int lanes;
+
+    explicit SpanConstants(const TriangleSetup& t) {
+        const DF df;
+        const DI di;
+        lanes = static_cast<int>(hn::Lanes(di));
+        iota = hn::Iota(di, 0);
+        zero = hn::Zero(di);
+        id = hn::Set(di, t.id);
+        for (int k = 0; k < 3; ++k) step_x[k] = hn::Set(di, static_cast<std::int32_t>(t.step_x[k]));
+        zero_f = hn::Zero(df);
+        one_f = hn::Set(df, 1.0f);
+        d_origin = hn::Set(df, t.d_origin);
+        d_dx = hn::Set(df, t.d_dx);
+    }
+};
+
+// Covers pixels first..last (inclusive, inside the triangle's box) of row
+// j, Lanes() at a time. Only the edges in `active` (bit k for edge k) are
+// tested, their functions at (first, j) given in `f` (exact in 32 bits); the
+// others hold for the whole span. Integer arithmetic wraps, so the lanes
+// past `last` may overflow: they are masked.
+inline void draw_span(const TriangleSetup& t, const SpanConstants& c, int j, int first, int last,
+                      const std::int32_t (&f)[3], int active, Framebuffer& fb) {
     const DF df;
     const DI di;
-    const auto lanes = static_cast<int>(hn::Lanes(di));
-    const VI iota = hn::Iota(di, 0);
-    const VI zero = hn::Zero(di);
-    const VF zero_f = hn::Zero(df), one_f = hn::Set(df, 1.0f);
-    const VI id = hn::Set(di, t.id);
-    const VI last = hn::Set(di, t.i1 - t.i0);
-    const VF d_origin = hn::Set(df, t.d_origin), d_dx = hn::Set(df, t.d_dx);
-    VI step_x[3];
-    for (int k = 0; k < 3; ++k) step_x[k] = hn::Set(di, static_cast<std::int32_t>(t.step_x[k]));
-
-    for (int j = t.j0; j <= t.j1; ++j) {
-        const int dj = j - t.j0;
-        VI row_f[3];
+    const VF dy = hn::Set(df, t.d_dy * float(j - t.j0));
+    const VI end = hn::Set(di, last - first);
+    VI row_f[3];
+    for (int k = 0; k < 3; ++k) row_f[k] = hn::Set(di, f[k]);
+    const std::size_t row = std::size_t(j) * std::size_t(fb.width);
+    for (int i = first; i <= last; i += c.lanes) {
+        const VI offset = hn::Add(hn::Set(di, i - first), c.iota);
+        auto outside = hn::Gt(offset, end);
+        VI any_negative = c.zero;  // or of the tested edge functions
         for (int k = 0; k < 3; ++k) {
-            row_f[k] = hn::Set(di, static_cast<std::int32_t>(t.f[k] + t.step_y[k] * dj));
+            if (active & (1 << k)) {
+                any_negative =
+                    hn::Or(any_negative, hn::Add(row_f[k], hn::Mul(offset, c.step_x[k])));
+            }
         }
-        const VF dy = hn::Set(df, t.d_dy * float(dj));
-        const std::size_t row = std::size_t(j) * std::size_t(fb.width);
-        for (int i = t.i0; i <= t.i1; i += lanes) {
-            const VI di_v = hn::Add(hn::Set(di, i - t.i0), iota);
-            const VI f0 = hn::Add(row_f[0], hn::Mul(di_v, step_x[0]));
-            const VI f1 = hn::Add(row_f[1], hn::Mul(di_v, step_x[1]));
-            const VI f2 = hn::Add(row_f[2], hn::Mul(di_v, step_x[2]));
-            // All three >= 0 exactly when their bitwise or is; and in the box.
-            // (Highway 1.0 has no integer >= or <=.)
-            const auto inside =
-                hn::Not(hn::Or(hn::Lt(hn::Or(hn::Or(f0, f1), f2), zero), hn::Gt(di_v, last)));
-            if (hn::AllFalse(di, inside)) continue;
-            const VF dx = hn::Mul(d_dx, hn::ConvertTo(df, di_v));
-            VF d = hn::Add(hn::Add(d_origin, dx), dy);
-            const auto ok = hn::And(inside, hn::RebindMask(di, hn::Ge(d, zero_f)));
-            d = hn::Add(hn::IfThenElse(hn::Lt(d, one_f), d, one_f), zero_f);
-            std::int32_t* depth = fb.depth_bits.data() + row + std::size_t(i);
-            std::int32_t* owner = fb.id_data() + row + std::size_t(i);
-            const VI d_bits = hn::BitCast(di, d);
-            const VI old_d = hn::LoadU(di, depth);
-            const VI old_owner = hn::LoadU(di, owner);
-            const auto nearer = hn::Or(hn::Gt(d_bits, old_d),
-                                       hn::And(hn::Eq(d_bits, old_d), hn::Lt(id, old_owner)));
-            const auto win = hn::And(ok, nearer);
-            hn::BlendedStore(d_bits, win, di, depth);
-            hn::BlendedStore(id, win, di, owner);
+        // (Highway 1.0 has no integer >= or <=: all >= 0 iff their or is.)
+        outside = hn::Or(outside, hn::Lt(any_negative, c.zero));
+        const auto inside = hn::Not(outside);
+        if (hn::AllFalse(di, inside)) continue;
+        const VI di_v = hn::Add(offset, hn::Set(di, first - t.i0));
+        const VF dx = hn::Mul(c.d_dx, hn::ConvertTo(df, di_v));
+        VF d = hn::Add(hn::Add(c.d_origin, dx), dy);
+        const auto ok = hn::And(inside, hn::RebindMask(di, hn::Ge(d, c.zero_f)));
+        d = hn::Add(hn::IfThenElse(hn::Lt(d, c.one_f), d, c.one_f), c.zero_f);
+        std::int32_t* depth = fb.depth_bits.data() + row + std::size_t(i);
+        std::int32_t* owner = fb.id_data() + row + std::size_t(i);
+        const VI d_bits = hn::BitCast(di, d);
+        const VI old_d = hn::LoadU(di, depth);
+        const VI old_owner = hn::LoadU(di, owner);
+        const auto nearer =
+            hn::Or(hn::Gt(d_bits, old_d), hn::And(hn::Eq(d_bits, old_d), hn::Lt(c.id, old_owner)));
+        const auto win = hn::And(ok, nearer);
+        hn::BlendedStore(d_bits, win, di, depth);
+        hn::BlendedStore(c.id, win, di, owner);
+    }
+}
+
+// A small triangle whose edge functions fit in 32 bits: row by row.
+void rasterize_rows(const TriangleSetup& t, Framebuffer& fb) {
+    const SpanConstants c(t);
+    for (int j = t.j0; j <= t.j1; ++j) {
+        std::int32_t f[3];
+        for (int k = 0; k < 3; ++k) {
+            f[k] = static_cast<std::int32_t>(t.f[k] + t.step_y[k] * (j - t.j0));
+        }
+        draw_span(t, c, j, t.i0, t.i1, f, 0b111, fb);
+    }
+}
+
+std::int64_t floor_div(std::int64_t a, std::int64_t b) {  // b > 0
+    return a >= 0 ? a / b : -((-a + b - 1) / b);
+}
+
+// The columns of the triangle's box where it may cover a pixel centre in
+// some row y0..y1: each edge is a half-plane in x on each row, and being
+// linear in y it is widest at y0 or y1. False when there are none.
+bool columns_in_rows(const TriangleSetup& t, int y0, int y1, int& first, int& last) {
+    first = t.i0;
+    last = t.i1;
+    for (int k = 0; k < 3; ++k) {
+        const std::int64_t sx = t.step_x[k];
+        std::int64_t row_lo = std::numeric_limits<std::int64_t>::max();
+        std::int64_t row_hi = std::numeric_limits<std::int64_t>::min();
+        for (const int y : {y0, y1}) {
+            // F(x, y) = g + sx (x - i0) >= 0 with g = F(i0, y).
+            const std::int64_t g = t.f[k] + t.step_y[k] * (y - t.j0);
+            std::int64_t lo, hi;
+            if (sx > 0) {
+                lo = t.i0 + floor_div(-g + sx - 1, sx);  // ceil(-g / sx)
+                hi = t.i1;
+            } else if (sx < 0) {
+                lo = t.i0;
+                hi = t.i0 + floor_div(g, -sx);
+            } else {
+                lo = g >= 0 ? t.i0 : t.i1 + 1;
+                hi = g >= 0 ? t.i1 : t.i0 - 1;
+            }
+            row_lo = std::min(row_lo, lo);
+            row_hi = std::max(row_hi, hi);
+        }
+        first = static_cast<int>(std::max<std::int64_t>(first, row_lo));
+        last = static_cast<int>(std::min<std::int64_t>(last, row_hi));
+    }
+    return first <= last;
+}
+
+// A large triangle: block by block, each row of blocks only where the edges
+// allow. Blocks the triangle misses are skipped on their corners' edge
+// functions (linear, so extreme at corners); in the
+// others only the edges that cross the block are tested, and those are
+// small there (32 bits, whatever the triangle's size); blocks already
+// nearer everywhere than the triangle can be (Framebuffer::coarse) are
+// skipped. None of it changes a pixel's result.
+void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb) {
+    const SpanConstants c(t);
+    constexpr int kB = Framebuffer::kBlock;
+    // Bounds on the float depth of any pixel of the box: the plane's value
+    // at the corners, widened by more than the rounding of plane_depth.
+    const float margin = (std::abs(t.d_origin) + std::abs(t.d_dx) * float(t.i1 - t.i0) +
+                          std::abs(t.d_dy) * float(t.j1 - t.j0)) *
+                             0x1p-20f +
+                         std::numeric_limits<float>::min();
+    for (int by = t.j0 / kB; by <= t.j1 / kB; ++by) {
+        const int y0 = std::max(by * kB, t.j0), y1 = std::min(by * kB + kB - 1, t.j1);
+        int first_x, last_x;
+        if (!columns_in_rows(t, y0, y1, first_x, last_x)) continue;
+        for (int bx = first_x / kB; bx <= last_x / kB; ++bx) {
+            const int x0 = std::max(bx * kB, t.i0), x1 = std::min(bx * kB + kB - 1, t.i1);
+            bool miss = false;
+            int active = 0;
+            std::int64_t base[3];
+            for (int k = 0; k < 3; ++k) {
+                base[k] = t.f[k] + t.step_x[k] * (x0 - t.i0) + t.step_y[k] * (y0 - t.j0);
+                const std::int64_t wide = t.step_x[k] * (x1 - x0), tall = t.step_y[k] * (y1 - y0);
+                const std::int64_t lo =
+                    base[k] + std::min<std::int64_t>(wide, 0) + std::min<std::int64_t>(tall, 0);
+                const std::int64_t hi =
+                    base[k] + std::max<std::int64_t>(wide, 0) + std::max<std::int64_t>(tall, 0);
+                miss = miss || hi < 0;
+                if (lo < 0) active |= 1 << k;
+            }
+            if (miss) continue;
+            float d_lo = INFINITY, d_hi = -INFINITY;
+            for (const int dj : {y0 - t.j0, y1 - t.j0}) {
+                for (const int di : {x0 - t.i0, x1 - t.i0}) {
+                    const float d = plane_depth(t, di, dj);
+                    d_lo = std::min(d_lo, d);
+                    d_hi = std::max(d_hi, d);
+                }
+            }
+            float& coarse = fb.coarse[std::size_t(by) * std::size_t(fb.blocks_x) + std::size_t(bx)];
+            if (d_hi + margin < coarse) continue;
+            for (int j = y0; j <= y1; ++j) {
+                // An edge crossing the block is within |wide| + |tall| < 2^27
+                // of zero everywhere in it, so its value here fits.
+                std::int32_t f[3] = {0, 0, 0};
+                for (int k = 0; k < 3; ++k) {
+                    if (active & (1 << k)) {
+                        f[k] = static_cast<std::int32_t>(base[k] + t.step_y[k] * (j - y0));
+                    }
+                }
+                draw_span(t, c, j, x0, x1, f, active, fb);
+            }
+            // Every pixel of a whole covered block now holds at least the
+            // triangle's depth there (all drawn, since d_lo - margin >= 0).
+            const bool whole =
+                x0 == bx * kB && x1 == bx * kB + kB - 1 && y0 == by * kB && y1 == by * kB + kB - 1;
+            if (active == 0 && whole && d_lo - margin >= 0.0f) {
+                coarse = std::max(coarse, std::min(d_lo - margin, 1.0f));
+            }
         }
     }
 }
@@ -264,15 +411,40 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
     // of order independence) sends every triangle down the general path.
     front_end(items, vc, scratch, order.empty() ? &fb : nullptr);
     auto draw = [&](const TriangleSetup& setup) {
-        if (setup.fits_int32) {
+        if (setup.fits_int32 &&
+            (setup.i1 - setup.i0 + 1) * (setup.j1 - setup.j0 + 1) <= kBlockedArea) {
             rasterize_rows(setup, fb);
         } else {
-            rasterize_scalar(setup, fb);
+            rasterize_blocks(setup, fb);
         }
     };
-    const std::size_t count = order.empty() ? scratch.live_count : items.size();
+    // Large triangles first, nearest first, then the rest in set order (or
+    // everything in the order given).
+    std::vector<std::pair<float, std::int32_t>>& occluders = scratch.occluders;
+    occluders.clear();
+    std::size_t small = 0;
+    if (order.empty()) {
+        for (std::size_t n = 0; n < scratch.live_count; ++n) {
+            const std::int32_t k = scratch.live[n];
+            if (scratch.large[std::size_t(k)] != 0) {
+                occluders.emplace_back(scratch.nearest[std::size_t(k)], k);
+            } else {
+                scratch.live[small++] = k;
+            }
+        }
+        std::sort(occluders.begin(), occluders.end(),
+                  [](const auto& a, const auto& b) { return a.first > b.first; });
+    }
+    const std::size_t count = order.empty() ? occluders.size() + small : items.size();
     for (std::size_t n = 0; n < count; ++n) {
-        const std::size_t k = order.empty() ? std::size_t(scratch.live[n]) : order[n];
+        std::size_t k;
+        if (!order.empty()) {
+            k = order[n];
+        } else if (n < occluders.size()) {
+            k = std::size_t(occluders[n].second);
+        } else {
+            k = std::size_t(scratch.live[n - occluders.size()]);
+        }
         const auto route = static_cast<Route>(scratch.route[k]);
         if (route == Route::kCulled) continue;
         const auto id = static_cast<std::int32_t>(items.ids()[k]);

@@ -16,8 +16,15 @@ struct FrontEndScratch {
     std::vector<std::int32_t> x[3], y[3];
     std::vector<float> d[3];
     std::vector<std::int32_t> route;
+    // Reversed depth of the nearest corner (2 for triangles to clip, which
+    // reach the near plane), and whether the box is large: large ones are
+    // drawn first, nearest first, so that they hide what lies behind them
+    // from the coarse depth test.
+    std::vector<float> nearest;
+    std::vector<std::int32_t> large;
     std::vector<std::int32_t> live;
     std::size_t live_count = 0;
+    std::vector<std::pair<float, std::int32_t>> occluders;
 
     void resize(std::size_t n) {
         for (int c = 0; c < 3; ++c) {
@@ -26,6 +33,8 @@ struct FrontEndScratch {
             d[c].resize(n);
         }
         route.resize(n);
+        nearest.resize(n);
+        large.resize(n);
         live.resize(n + 64);  // compressed stores may write a whole vector
     }
 };

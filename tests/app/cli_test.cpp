@@ -217,6 +217,46 @@ TEST_F(Cli, RenderByHandAndCostModePrintsItsScale) {
     EXPECT_TRUE(std::filesystem::exists(dir_ / "cost.png"));
 }
 
+TEST_F(Cli, RasterRenderingMatchesRayCastingAlmostEverywhere) {
+    // The rasteriser draws the same picture as the BVH, up to pixels on
+    // edges (the raster tests hold every such pixel to account).
+    const std::string bvh_ids = dir_ / "bvh.ids";
+    ASSERT_EQ(run({"render", scene_, "--views", views_, "--view", "2", "--size", "64x48", "-o",
+                   dir_ / "bvh.png", "--ids-out", bvh_ids})
+                  .exit_code,
+              0);
+    for (const char* backend : {"soft", "osmesa"}) {
+        const std::string ids = dir_ / (std::string(backend) + ".ids");
+        const RunResult r = run({"render", scene_, "--views", views_, "--view", "2", "--size",
+                                 "64x48", "--accel", "raster", "--backend", backend, "-o",
+                                 dir_ / (std::string(backend) + ".png"), "--ids-out", ids});
+        if (std::string(backend) == "osmesa" && r.exit_code == 1 &&
+            r.err.find("no OSMesa backend") != std::string::npos) {
+            continue;  // a build without libosmesa6-dev says so clearly; nothing more to check
+        }
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+        const std::string a = slurp(ids), b = slurp(bvh_ids);
+        ASSERT_EQ(a.size(), b.size());
+        std::size_t differ = 0;
+        for (std::size_t p = 0; p < a.size(); p += 4) differ += a.compare(p, 4, b, p, 4) != 0;
+        EXPECT_LT(differ, a.size() / 4 / 100)
+            << backend << ": " << differ << " of " << a.size() / 4 << " pixels differ";
+    }
+}
+
+TEST_F(Cli, RasterOptionsAreChecked) {
+    const std::string png = dir_ / "x.png";
+    expect_failure(run({"render", scene_, "--views", views_, "--accel", "raster", "--backend",
+                        "vulkan", "-o", png}),
+                   2, {"vulkan"});
+    expect_failure(run({"render", scene_, "--views", views_, "--backend", "soft", "-o", png}), 2,
+                   {"--backend", "--accel raster"});
+    expect_failure(run({"render", scene_, "--views", views_, "--accel", "raster", "--mode", "cost",
+                        "-o", png}),
+                   2, {"--mode cost"});
+    EXPECT_FALSE(std::filesystem::exists(png));
+}
+
 TEST_F(Cli, GenIsDeterministic) {
     const std::string again = dir_ / "again.obj";
     ASSERT_EQ(run({"gen", "rooms", "--rooms", "2x2", "--seed", "3", "-o", again}).exit_code, 0);

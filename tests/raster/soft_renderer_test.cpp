@@ -4,10 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cstring>
 #include <map>
 #include <numeric>
+#include <thread>
 
 #include "raster/detail/soft_common.h"
 #include "raster/detail/soft_kernels.h"
@@ -324,6 +326,29 @@ TEST(SoftRenderer, HostileTrianglesNeitherCrashNorBreakTheInvariants) {
                 ASSERT_LE(a.depth[p], 1.0f);
             }
         }
+    }
+}
+
+TEST(SoftRenderer, OneRendererPerThreadGivesTheSamePicturesInParallel) {
+    const scene::Scene s = scene::generate_rooms({}).scene;
+    const ItemSet items(s);
+    TestRng rng(71);
+    const auto views = mixed_views(s, rng, 24);
+    std::vector<ItemBuffer> sequential(views.size()), parallel(views.size());
+    SoftRenderer one;
+    for (std::size_t k = 0; k < views.size(); ++k) one.render(items, views[k].view, sequential[k]);
+    std::vector<std::thread> threads;
+    std::atomic<std::size_t> next{0};
+    for (int t = 0; t < 4; ++t) {
+        threads.emplace_back([&] {
+            SoftRenderer mine;
+            for (std::size_t k; (k = next++) < views.size();)
+                mine.render(items, views[k].view, parallel[k]);
+        });
+    }
+    for (std::thread& t : threads) t.join();
+    for (std::size_t k = 0; k < views.size(); ++k) {
+        EXPECT_EQ(parallel[k].ids, sequential[k].ids) << views[k].name;
     }
 }
 
