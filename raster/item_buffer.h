@@ -37,7 +37,9 @@ struct ItemBuffer {
     std::vector<std::uint32_t> ids;  // kNoItem where empty
     // Set before rendering to receive depth too (sampling needs only ids).
     bool with_depth = false;
-    std::vector<float> depth;  // window depth in [0, 1]; 1 where empty
+    // Window depth in [0, 1]; 1 where empty. SoftRenderer decides with a
+    // finer (reversed) depth and rounds it to this for output.
+    std::vector<float> depth;
 
     // Resizes to width x height (keeping the allocation) and clears.
     void reset(int w, int h);

@@ -4,9 +4,12 @@
 // Only in builds that found libosmesa6-dev (make_renderer("osmesa") says so
 // otherwise). The backend pins GALLIUM_DRIVER=llvmpipe and LP_NUM_THREADS=0
 // (all rendering in the calling thread, about 3x faster than 1 for small
-// buffers) unless the user set them, and raises glibc's mmap and trim
-// thresholds so that llvmpipe does not map and unmap its buffers every
-// frame. Contexts are per thread: use one OsmesaRenderer per thread.
+// buffers) unless the user set them, before its first context; and raises
+// glibc's mmap and trim thresholds for the whole process (256 and 512 MiB),
+// so that llvmpipe does not map and unmap its buffers every frame: freed
+// memory then stays with the process, which peak-memory figures show.
+// Contexts are per thread: use one OsmesaRenderer per thread, and create
+// the first before starting threads that read the environment.
 // OSMesa was removed in Mesa 25.1; the GL drawing is in GlItemDrawer, apart
 // from the context, so that an EGL context can take its place.
 #pragma once

@@ -75,7 +75,9 @@ View AreaSample::view(int width, int height) const {
     check_viewport(width, height);
     const glm::dvec3 d = face.direction(u, v);
     const int n = normal_axis, p = (n + 1) % 3, q = (n + 2) % 3;
-    RC5D_CHECK(d[n] != 0.0 && far > 0.0);
+    // The rays must leave the box through this face (DESIGN.md: directions
+    // parallel to a face are never sampled on it).
+    RC5D_CHECK((high_side ? d[n] : -d[n]) > 0.0 && far > 0.0);
     RC5D_CHECK(box_hi[p] > box_lo[p] && box_hi[q] > box_lo[q]);
     const double plane = high_side ? box_hi[n] : box_lo[n];
     // X = F + t d with F on the rectangle: t = (X[n] - plane) / d[n], and

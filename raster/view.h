@@ -63,7 +63,8 @@ struct PointSample {
 // Pixel (i, j) is the ray from the rectangle's point at fractional
 // coordinates ((i + 0.5)/W, (j + 0.5)/H) along the axes (n + 1) % 3 and
 // (n + 2) % 3, n = normal_axis. The direction must not be parallel to the
-// rectangle (d[normal_axis] != 0); depth runs from the rectangle to `far`
+// rectangle and must leave the box through it (d[normal_axis] > 0 on the
+// high side, < 0 on the low side); depth runs from the rectangle to `far`
 // in units of the direction (t along d, |d[face axis]| = 1).
 struct AreaSample {
     glm::dvec3 box_lo{0.0}, box_hi{1.0};

@@ -19,7 +19,8 @@ std::string read_file(const fs::path& path) {
     const std::string name = path.string();
     std::error_code ec;
     const fs::file_status status = fs::status(path, ec);
-    if (!fs::exists(status)) throw_bad_input(name, "no such file");
+    if (status.type() == fs::file_type::not_found) throw_bad_input(name, "no such file");
+    if (ec) throw_bad_input(name, "cannot open: " + ec.message());
     if (fs::is_directory(status)) throw_bad_input(name, "is a directory, not a file");
 
     std::ifstream in(path, std::ios::binary);

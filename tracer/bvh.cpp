@@ -111,9 +111,10 @@ private:
         std::array<float, kMaxBins> right_area;
         std::array<std::uint32_t, kMaxBins> right_count;
         for (int axis = 0; axis < 3; ++axis) {
-            if (!(extent[axis] > 0.0f)) continue;
-            std::fill(bin.begin(), bin.begin() + bins, Bin{});
             const float scale = float(bins) / extent[axis];
+            // A zero or denormal extent (all centroids in one plane) has no cut.
+            if (!(extent[axis] > 0.0f) || !std::isfinite(scale)) continue;
+            std::fill(bin.begin(), bin.begin() + bins, Bin{});
             for (std::uint32_t i = begin; i < end; ++i) {
                 const int b = bin_index(prims_[i].centroid[axis], centroids.lo[axis], scale);
                 bin[b].box.extend(prims_[i].box);
@@ -195,12 +196,18 @@ private:
 // triangle's exact box by a few ulps of the coordinates' magnitude, and the
 // slab test's own error is relative to the ray's distance, which for rays
 // that start in the scene is within twice that magnitude.
-float box_padding(const Aabb& bounds) {
+constexpr float kPaddingScale = 0x1p-18f;
+
+float magnitude_of(const Aabb& bounds) {
     float magnitude = 0.0f;
     for (int k = 0; k < 3; ++k) {
         magnitude = std::max({magnitude, std::abs(bounds.lo[k]), std::abs(bounds.hi[k])});
     }
-    return std::max(magnitude * 0x1p-18f, std::numeric_limits<float>::min());
+    return magnitude;
+}
+
+float box_padding(float magnitude) {
+    return std::max(magnitude * kPaddingScale, std::numeric_limits<float>::min());
 }
 
 class Flattener {
@@ -240,8 +247,8 @@ public:
             const Aabb box = c < count ? children[c]->box : Aabb{};
             for (int axis = 0; axis < 3; ++axis) {
                 const float pad = c < count ? padding_ : 0.0f;
-                nodes_[index].bounds[axis][0][c] = box.lo[axis] - pad;
-                nodes_[index].bounds[axis][1][c] = box.hi[axis] + pad;
+                nodes_[index].bounds[(2 * axis) * 4 + c] = box.lo[axis] - pad;
+                nodes_[index].bounds[(2 * axis + 1) * 4 + c] = box.hi[axis] + pad;
             }
         }
         for (int c = 0; c < 4; ++c) {
@@ -282,16 +289,24 @@ private:
 constexpr float kRobustFar = 1.0f + 2.0f * (3.0f * 0x1p-24f) / (1.0f - 3.0f * 0x1p-24f);
 
 struct SlabRay {
-    glm::vec3 org;
-    glm::vec3 inv;
+    float inv[3];
     int near[3];  // 1 where the ray runs towards -axis: its near side is hi
+    // The origin for near sides and for far sides: moved apart by the extra
+    // padding a ray from beyond the scene needs (zero for rays from inside).
+    float org_near[3], org_far[3];
     float tmin;
     // The same, laid out for Node::bounds: offsets of the near and far
-    // sides' four floats, and the origin and inverse in every lane.
+    // sides' four floats, and the values in every lane.
     int near_offset[3], far_offset[3];
-    simd::vfloat4 org4[3], inv4[3];
+    simd::vfloat4 org_near4[3], org_far4[3], inv4[3];
 
-    explicit SlabRay(const Ray& ray) : org(ray.org), tmin(ray.tmin) {
+    SlabRay(const Ray& ray, float magnitude) : tmin(ray.tmin) {
+        // The boxes are padded for rays whose origin is within the scene's
+        // magnitude (box_padding); a ray from farther out makes errors in
+        // proportion to its own coordinates, so widen each box for it.
+        const float reach =
+            std::max({std::abs(ray.org.x), std::abs(ray.org.y), std::abs(ray.org.z)});
+        const float extra = std::max(0.0f, reach - magnitude) * kPaddingScale;
         for (int k = 0; k < 3; ++k) {
             // A zero (or denormal) component gives a huge finite inverse,
             // never infinity: (bound - org) * inv is then never NaN.
@@ -300,9 +315,14 @@ struct SlabRay {
                          ? inverse
                          : std::copysign(std::numeric_limits<float>::max(), ray.dir[k]);
             near[k] = inv[k] < 0.0f ? 1 : 0;
+            // lo - extra - org = lo - (org + extra), hi + extra - org = hi - (org - extra).
+            const float toward = near[k] ? -extra : extra;
+            org_near[k] = ray.org[k] + toward;
+            org_far[k] = ray.org[k] - toward;
             near_offset[k] = (2 * k + near[k]) * 4;
             far_offset[k] = (2 * k + 1 - near[k]) * 4;
-            org4[k] = simd::vfloat4::broadcast(org[k]);
+            org_near4[k] = simd::vfloat4::broadcast(org_near[k]);
+            org_far4[k] = simd::vfloat4::broadcast(org_far[k]);
             inv4[k] = simd::vfloat4::broadcast(inv[k]);
         }
     }
@@ -313,13 +333,13 @@ struct SlabRay {
 inline int intersect_children(const Bvh::Node& node, const SlabRay& r, float tmax,
                               float tnear_out[4]) {
     using simd::vfloat4;
-    const float* b = &node.bounds[0][0][0];
-    const vfloat4 nx = (vfloat4::load(b + r.near_offset[0]) - r.org4[0]) * r.inv4[0];
-    const vfloat4 ny = (vfloat4::load(b + r.near_offset[1]) - r.org4[1]) * r.inv4[1];
-    const vfloat4 nz = (vfloat4::load(b + r.near_offset[2]) - r.org4[2]) * r.inv4[2];
-    const vfloat4 fx = (vfloat4::load(b + r.far_offset[0]) - r.org4[0]) * r.inv4[0];
-    const vfloat4 fy = (vfloat4::load(b + r.far_offset[1]) - r.org4[1]) * r.inv4[1];
-    const vfloat4 fz = (vfloat4::load(b + r.far_offset[2]) - r.org4[2]) * r.inv4[2];
+    const float* b = node.bounds;
+    const vfloat4 nx = (vfloat4::load(b + r.near_offset[0]) - r.org_near4[0]) * r.inv4[0];
+    const vfloat4 ny = (vfloat4::load(b + r.near_offset[1]) - r.org_near4[1]) * r.inv4[1];
+    const vfloat4 nz = (vfloat4::load(b + r.near_offset[2]) - r.org_near4[2]) * r.inv4[2];
+    const vfloat4 fx = (vfloat4::load(b + r.far_offset[0]) - r.org_far4[0]) * r.inv4[0];
+    const vfloat4 fy = (vfloat4::load(b + r.far_offset[1]) - r.org_far4[1]) * r.inv4[1];
+    const vfloat4 fz = (vfloat4::load(b + r.far_offset[2]) - r.org_far4[2]) * r.inv4[2];
     const vfloat4 tnear = max(max(nx, ny), max(nz, vfloat4::broadcast(r.tmin)));
     const vfloat4 tfar =
         min(min(min(fx, fy), fz) * vfloat4::broadcast(kRobustFar), vfloat4::broadcast(tmax));
@@ -332,8 +352,8 @@ inline bool intersect_box(const Aabb& box, const SlabRay& r, float tmax) {
     for (int k = 0; k < 3; ++k) {
         const float lo = (r.near[k] ? box.hi[k] : box.lo[k]);
         const float hi = (r.near[k] ? box.lo[k] : box.hi[k]);
-        tnear = std::max(tnear, (lo - r.org[k]) * r.inv[k]);
-        tfar = std::min(tfar, (hi - r.org[k]) * r.inv[k]);
+        tnear = std::max(tnear, (lo - r.org_near[k]) * r.inv[k]);
+        tfar = std::min(tfar, (hi - r.org_far[k]) * r.inv[k]);
     }
     return tnear <= std::min(tfar * kRobustFar, tmax);
 }
@@ -358,7 +378,8 @@ Bvh::Bvh(const scene::Scene& scene, const BvhConfig& config) {
         prims.push_back(p);
     }
 
-    const float padding = box_padding(scene.bounds());
+    magnitude_ = magnitude_of(scene.bounds());
+    const float padding = box_padding(magnitude_);
     if (prims.empty()) {
         root_ = make_leaf(0, 0);
         return;
@@ -400,9 +421,10 @@ namespace {
 // tests a leaf, may lower tmax, and returns true to end the walk.
 template <typename VisitLeaf>
 inline void traverse(const std::vector<Bvh::Node>& nodes, Bvh::NodeRef root,
-                     const Aabb& root_bounds, const Ray& ray, float& tmax, std::uint64_t& visits,
-                     VisitLeaf&& visit_leaf) {
-    const SlabRay slab(ray);
+                     const Aabb& root_bounds, float magnitude, const Ray& ray, float& tmax,
+                     std::uint64_t& visits, VisitLeaf&& visit_leaf) {
+    RC5D_DCHECK(ray.tmin >= 0.0f);
+    const SlabRay slab(ray, magnitude);
     if (!intersect_box(root_bounds, slab, tmax)) return;
     Bvh::NodeRef stack_ref[kStackSize];
     float stack_t[kStackSize];
@@ -460,7 +482,7 @@ Hit Bvh::closest_hit(const Ray& ray, RayStats* stats) const {
     Hit best;
     float tmax = ray.tmax;
     std::uint64_t tests = 0, visits = 0;
-    traverse(nodes_, root_, root_bounds_, ray, tmax, visits,
+    traverse(nodes_, root_, root_bounds_, magnitude_, ray, tmax, visits,
              [&](std::uint32_t first, std::uint32_t count, float& limit) {
                  tests += count;
                  for (std::uint32_t k = first; k < first + count; ++k) {
@@ -486,7 +508,7 @@ bool Bvh::any_hit(const Ray& ray, RayStats* stats) const {
     float tmax = ray.tmax;
     std::uint64_t tests = 0, visits = 0;
     bool hit = false;
-    traverse(nodes_, root_, root_bounds_, ray, tmax, visits,
+    traverse(nodes_, root_, root_bounds_, magnitude_, ray, tmax, visits,
              [&](std::uint32_t first, std::uint32_t count, float& limit) {
                  for (std::uint32_t k = first; k < first + count; ++k) {
                      ++tests;

@@ -2,12 +2,14 @@
 // triangles, built with the binned surface area heuristic, traversed in
 // order (nearer child first) with early exit, using the watertight test.
 //
-// It must give the same answer as testing every triangle (naive.h), to the
-// bit, for every ray: the nearest (t, id) in lexicographic order does not
-// depend on the order triangles are tested in, and the traversal never culls
-// a box that could hold a hit (boxes are padded for the rounding of the
-// triangle test, and the slab test is conservative, after Ize 2013, "Robust
-// BVH Ray Traversal").
+// It gives the same answer as testing every triangle (naive.h), to the bit,
+// for every ray with tmin >= 0: the nearest (t, id) in lexicographic order
+// does not depend on the order triangles are tested in, and the traversal
+// never culls a box that could hold a hit. Boxes are padded by 2^-18 of the
+// scene's largest coordinate for the rounding of the triangle test and the
+// slab test (conservative after Ize 2013, "Robust BVH Ray Traversal"), and
+// by as much again of how far a ray's origin lies beyond that, for rays
+// from far away.
 #pragma once
 
 #include <cstdint>
@@ -41,8 +43,8 @@ public:
     // The same tree results for any number of threads.
     explicit Bvh(const scene::Scene& scene, const BvhConfig& config = {});
 
-    // The nearest hit in [ray.tmin, ray.tmax], or no hit. `stats` counts
-    // the triangle tests and node visits when given.
+    // The nearest hit in [ray.tmin, ray.tmax] (tmin >= 0), or no hit.
+    // `stats` counts the triangle tests and node visits when given.
     [[nodiscard]] Hit closest_hit(const Ray& ray, RayStats* stats = nullptr) const;
     // Whether anything is hit in [ray.tmin, ray.tmax]: stops at the first.
     [[nodiscard]] bool any_hit(const Ray& ray, RayStats* stats = nullptr) const;
@@ -61,12 +63,12 @@ public:
     // empty slot).
     using NodeRef = std::uint32_t;
 
-    // Four children a node: the binary SAH tree collapsed, so that one
+    // Four children per node: the binary SAH tree collapsed, so that one
     // visit tests four boxes at once (simd4.h). Unused slots have empty
-    // boxes, which no ray hits.
+    // boxes, which no ray hits. (Layout details, public for the size only.)
     struct Node {
-        // [axis][0: lo, 1: hi][child]
-        float bounds[3][2][4];
+        // bounds[(2 * axis + side) * 4 + child], side 0: lo, 1: hi.
+        float bounds[24];
         NodeRef child[4];
     };
     // A triangle as the leaves store it: corners copied, id kept.
@@ -80,6 +82,7 @@ private:
     std::vector<LeafTriangle> triangles_;
     NodeRef root_ = 0;
     Aabb root_bounds_;
+    float magnitude_ = 0.0f;  // the scene's largest coordinate (padding)
     std::size_t leaf_count_ = 0;
     int depth_ = 0;
 };

@@ -9,6 +9,8 @@
 namespace rc5d::raster::detail {
 
 ViewConstants::ViewConstants(const View& view) : width(view.width), height(view.height) {
+    RC5D_CHECK(width >= 1 && width <= kMaxViewportSize);
+    RC5D_CHECK(height >= 1 && height <= kMaxViewportSize);
     const glm::dmat4& clip = view.world_to_clip;  // clip[column][row]
     for (int c = 0; c < 4; ++c) {
         m[0][c] = static_cast<float>(clip[c][0]);
@@ -79,13 +81,14 @@ void setup_depth(const SnappedVertex (&p)[3], TriangleSetup& out) {
                                       b * (double(out.j0) * kSubpixelScale - p[0].y));
     out.d_dx = static_cast<float>(a * kSubpixelScale);
     out.d_dy = static_cast<float>(b * kSubpixelScale);
+    out.d_min = std::min({p[0].d, p[1].d, p[2].d});
+    out.d_max = std::max({p[0].d, p[1].d, p[2].d});
 }
 
 // The depth test and write of one covered pixel (i0 + di, j0 + dj).
 void write_pixel(const TriangleSetup& t, int di, int dj, Framebuffer& fb) {
-    float d = plane_depth(t, di, dj);
-    if (!(d >= 0.0f)) return;
-    d = (d < 1.0f ? d : 1.0f) + 0.0f;
+    float d;
+    if (!pixel_depth(t, plane_depth(t, di, dj), d)) return;
     const std::int32_t bits = std::bit_cast<std::int32_t>(d);
     const std::size_t p = std::size_t(t.j0 + dj) * std::size_t(fb.width) + std::size_t(t.i0 + di);
     const auto old_id = static_cast<std::int32_t>(fb.ids[p]);
@@ -96,7 +99,7 @@ void write_pixel(const TriangleSetup& t, int di, int dj, Framebuffer& fb) {
 }
 
 bool setup_triangle(const SnappedVertex (&in)[3], int width, int height, std::int32_t id,
-                    TriangleSetup& out, const SnappedVertex (*plane)[3]) {
+                    TriangleSetup& out, const SharedDepth* shared) {
     SnappedVertex v[3] = {in[0], in[1], in[2]};
     if (!orient_and_bound(v, width, height, out)) return false;
     out.fits_int32 = true;
@@ -107,7 +110,13 @@ bool setup_triangle(const SnappedVertex (&in)[3], int width, int height, std::in
         out.fits_int32 = out.fits_int32 && fits_int32(out.f[k]) && fits_int32(out.f[k] + wide) &&
                          fits_int32(out.f[k] + tall) && fits_int32(out.f[k] + wide + tall);
     }
-    setup_depth(plane != nullptr ? *plane : v, out);
+    if (shared != nullptr) {
+        setup_depth(shared->plane, out);
+        out.d_min = shared->d_min;
+        out.d_max = shared->d_max;
+    } else {
+        setup_depth(v, out);
+    }
     out.id = id;
     return true;
 }
@@ -127,30 +136,20 @@ void Framebuffer::reset(int w, int h) {
 
 void rasterize_scalar(const TriangleSetup& t, Framebuffer& fb) {
     for (int j = t.j0; j <= t.j1; ++j) {
-        const std::size_t row = std::size_t(j) * std::size_t(fb.width);
         for (int i = t.i0; i <= t.i1; ++i) {
             bool inside = true;
             for (int k = 0; k < 3; ++k) {
                 const std::int64_t f = t.f[k] + t.step_x[k] * (i - t.i0) + t.step_y[k] * (j - t.j0);
                 inside = inside && f >= 0;
             }
-            if (!inside) continue;
-            float d = plane_depth(t, i - t.i0, j - t.j0);
-            if (!(d >= 0.0f)) continue;
-            d = (d < 1.0f ? d : 1.0f) + 0.0f;
-            const std::int32_t bits = std::bit_cast<std::int32_t>(d);
-            const std::size_t p = row + std::size_t(i);
-            const auto old_id = static_cast<std::int32_t>(fb.ids[p]);
-            if (bits > fb.depth_bits[p] || (bits == fb.depth_bits[p] && t.id < old_id)) {
-                fb.depth_bits[p] = bits;
-                fb.ids[p] = static_cast<std::uint32_t>(t.id);
-            }
+            if (inside) write_pixel(t, i - t.i0, j - t.j0, fb);
         }
     }
 }
 
 void render_reference(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
                       std::span<const std::uint32_t> order) {
+    RC5D_CHECK(order.empty() || order.size() == items.size());
     for (std::size_t n = 0; n < items.size(); ++n) {
         const std::size_t k = order.empty() ? n : order[n];
         ClipVertex corners[3];

@@ -1,10 +1,12 @@
 // Internal to SoftRenderer: the pieces shared by its SIMD kernels
 // (soft_kernels.cpp, one copy per instruction set) and its scalar reference
-// path (soft_reference.cpp). Every float operation that decides visibility is
+// path (render_reference, soft_common.cpp). Every float operation that
+// decides visibility is
 // written out in one fixed order, as a separate multiply and add, so that
 // scalar and SIMD code compute the same bits.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <span>
@@ -24,6 +26,8 @@ inline constexpr int kSubpixelScale = 1 << kSubpixelBits;
 // rounding by the 1.5 * 2^23 trick is exact round-to-nearest-even.
 inline constexpr float kGuardBand = 8192.0f;
 inline constexpr float kRoundMagic = 12582912.0f;  // 1.5 * 2^23
+static_assert((kMaxViewportSize + kGuardBand) * kSubpixelScale < float(1 << 22),
+              "snapped positions must stay below 2^22");
 
 // The float constants of a view, the same for every path.
 //
@@ -31,7 +35,9 @@ inline constexpr float kRoundMagic = 12582912.0f;  // 1.5 * 2^23
 // the depth value e / w = 1 - window depth, 1 at the near plane and 0 at the
 // far one. With a perspective view most of the scene has window depth near
 // 1, where a float resolves only 2^-24; 1 minus it is near 0, where floats
-// are dense, and the row is formed in double, so nothing cancels.
+// are dense. The row is formed in double, so w - z does not cancel per
+// vertex (the float dot product with the point still rounds, relative to
+// the terms: far from the world origin, less precision).
 struct ViewConstants {
     float m[4][4];  // rows x, y, e, w of the clip transform, m[row][column]
     float half_width, half_height;
@@ -94,7 +100,8 @@ enum Outcode : unsigned {
     kTop = 8,
     kNear = 16,
     kFar = 32,
-    kGuard = 64,  // outside the guard band in x or y
+    kGuard = 64,       // outside the guard band in x or y
+    kNotFinite = 128,  // a clip coordinate overflowed float
 };
 
 inline unsigned outcode(const ViewConstants& vc, const ClipVertex& c) {
@@ -107,14 +114,20 @@ inline unsigned outcode(const ViewConstants& vc, const ClipVertex& c) {
     if (c.e < 0.0f) code |= kFar;  // z > w
     const float gx = vc.guard_x * c.w, gy = vc.guard_y * c.w;
     if (c.x > gx || c.x < -gx || c.y > gy || c.y < -gy) code |= kGuard;
+    if (!std::isfinite(c.x) || !std::isfinite(c.y) || !std::isfinite(c.e) || !std::isfinite(c.w)) {
+        code |= kNotFinite;
+    }
     return code;
 }
 
 // What the per-triangle front end decides: drop it, draw it, or clip it first.
 enum class Route : std::uint8_t { kCulled, kFast, kClip };
 
+// Triangles whose coordinates overflow float under the view (beyond 1e30 or
+// so) are not drawn: no clipping or snapping could place them.
 inline Route route(unsigned c0, unsigned c1, unsigned c2) {
-    if ((c0 & c1 & c2 & (kLeft | kRight | kBottom | kTop | kNear | kFar)) != 0) {
+    if ((c0 & c1 & c2 & (kLeft | kRight | kBottom | kTop | kNear | kFar)) != 0 ||
+        ((c0 | c1 | c2) & kNotFinite) != 0) {
         return Route::kCulled;
     }
     if (((c0 | c1 | c2) & (kNear | kGuard)) != 0) return Route::kClip;
@@ -139,16 +152,23 @@ struct TriangleSetup {
     bool fits_int32;         // F fits in int32 everywhere in the box
     float d_origin;          // reversed depth at (i0, j0)
     float d_dx, d_dy;        // its steps per pixel
+    float d_min, d_max;      // the corners' depth range, which pixels keep to
     std::int32_t id;         // the triangle's id (ids are below 2^31)
 };
 
+// Where a clipped triangle's pieces take their depth from: the plane of its
+// best-conditioned piece (a sliver's corners, snapped, can tilt its plane
+// far off) and the range of the whole polygon's corners.
+struct SharedDepth {
+    SnappedVertex plane[3];
+    float d_min, d_max;
+};
+
 // Sets up a snapped triangle; false when it covers no pixel centre of the
-// viewport (outside, between centres, or zero area after snapping). The
-// depth plane runs through `v`, or through `plane` when given: the pieces of
-// a clipped triangle share the plane of its best-conditioned piece, since a
-// sliver's corners, snapped, can tilt its plane far off.
+// viewport (outside, between centres, or zero area after snapping). Depth
+// comes from `v`, or from `shared` when given.
 bool setup_triangle(const SnappedVertex (&v)[3], int width, int height, std::int32_t id,
-                    TriangleSetup& out, const SnappedVertex (*plane)[3] = nullptr);
+                    TriangleSetup& out, const SharedDepth* shared = nullptr);
 
 // Twice the signed area of a snapped triangle, in (1/256 pixel)^2.
 inline std::int64_t area2(const SnappedVertex (&v)[3]) {
@@ -156,21 +176,32 @@ inline std::int64_t area2(const SnappedVertex (&v)[3]) {
            (std::int64_t{v[2].x} - v[0].x) * (std::int64_t{v[1].y} - v[0].y);
 }
 
-// Reversed depth at (i0 + di, j0 + dj): (d_origin + d_dx di) + d_dy dj.
-// Pixels beyond the far plane (d < 0) are not drawn; d above 1 (only by
-// rounding after near clipping) is taken as 1, and -0 as +0.
+// The plane's reversed depth at (i0 + di, j0 + dj): (d_origin + d_dx di) +
+// d_dy dj.
 inline float plane_depth(const TriangleSetup& t, int di, int dj) {
     const float dx = t.d_dx * float(di);
     const float dy = t.d_dy * float(dj);
     return (t.d_origin + dx) + dy;
 }
 
+// What a covered pixel's depth becomes: the plane's value kept to the
+// corners' range (exact inside the snapped triangle, so this only undoes
+// rounding, which for a steep sliver's extrapolated plane can be large),
+// false beyond the far plane (d < 0), at most 1, and -0 as +0.
+inline bool pixel_depth(const TriangleSetup& t, float plane, float& d) {
+    d = plane > t.d_min ? plane : t.d_min;
+    d = d < t.d_max ? d : t.d_max;
+    if (!(d >= 0.0f)) return false;
+    d = (d < 1.0f ? d : 1.0f) + 0.0f;
+    return true;
+}
+
 struct Framebuffer;
 
 // The parts of setup_triangle and rasterize_scalar that the kernels' path
-// for one-pixel triangles shares: the depth plane through the corners p
-// (the box origin out.i0, out.j0 must be set), and the depth test and write
-// of the covered pixel (i0 + di, j0 + dj).
+// for one-pixel triangles shares: the depth plane through the corners p and
+// their range (the box origin out.i0, out.j0 must be set), and the depth
+// test and write of the covered pixel (i0 + di, j0 + dj).
 void setup_depth(const SnappedVertex (&p)[3], TriangleSetup& out);
 void write_pixel(const TriangleSetup& t, int di, int dj, Framebuffer& fb);
 
@@ -208,8 +239,7 @@ struct Framebuffer {
 };
 
 // Draws one set-up triangle, one pixel at a time, with int64 edge
-// functions: the reference for the SIMD kernels and the path for the rare
-// triangles whose edge functions do not fit in 32 bits.
+// functions: the reference for the SIMD kernels.
 void rasterize_scalar(const TriangleSetup& t, Framebuffer& fb);
 
 // Clips a triangle against the near plane and the guard band in clip space

@@ -90,7 +90,7 @@ void draw_single_pixels(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI
         const SnappedVertex v[3] = {{lx[0][lane], ly[0][lane], ld[0][lane]},
                                     {lx[1][lane], ly[1][lane], ld[1][lane]},
                                     {lx[2][lane], ly[2][lane], ld[2][lane]}};
-        TriangleSetup t;
+        TriangleSetup t{};
         t.i0 = t.i1 = pi[lane];
         t.j0 = t.j1 = pj[lane];
         setup_depth(v, t);
@@ -107,6 +107,8 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
     const DF df;
     const DI di;
     const std::size_t lanes = hn::Lanes(df);
+    // Corner arrays are padded for this many lanes, no more.
+    RC5D_CHECK_LE(lanes, ItemSet::kPadding);
     const std::size_t n = items.size();
     const std::size_t padded = (n + ItemSet::kPadding - 1) / ItemSet::kPadding * ItemSet::kPadding;
     out.resize(padded);
@@ -134,6 +136,7 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
         auto all_left = hn::FirstN(df, n - base), all_right = all_left, all_bottom = all_left,
              all_top = all_left, all_near = all_left, all_far = all_left;
         auto clip = hn::FirstN(df, 0);  // none yet
+        auto not_finite = hn::FirstN(df, 0);
         const auto valid = hn::FirstN(df, n - base);
         VI snapped_x[3], snapped_y[3];
         VF snapped_d[3];
@@ -149,6 +152,9 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
                 clip_coord[r] = hn::Add(hn::Add(hn::Add(p, q), s), m[r][3]);
             }
             const VF cx = clip_coord[0], cy = clip_coord[1], ce = clip_coord[2], cw = clip_coord[3];
+            not_finite =
+                hn::Or(not_finite, hn::Not(hn::And(hn::And(hn::IsFinite(cx), hn::IsFinite(cy)),
+                                                   hn::And(hn::IsFinite(ce), hn::IsFinite(cw)))));
             const VF neg_w = hn::Neg(cw);
             const auto near = hn::Gt(ce, cw);
             all_left = hn::And(all_left, hn::Lt(cx, neg_w));
@@ -183,13 +189,15 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
             hn::StoreU(depth, df, out.d[c].data() + base);
         }
         const auto culled = hn::Or(hn::Or(hn::Or(all_left, all_right), hn::Or(all_bottom, all_top)),
-                                   hn::Or(all_near, all_far));
+                                   hn::Or(hn::Or(all_near, all_far), not_finite));
         // Fast-route triangles whose box holds no pixel centre of the
         // viewport go no further (setup_triangle would reject them too).
-        const VI i0 = hn::Max(zero_i, hn::ShiftRight<kSubpixelBits>(hn::Add(min_x, round_up)));
-        const VI i1 = hn::Min(last_column, hn::ShiftRight<kSubpixelBits>(max_x));
-        const VI j0 = hn::Max(zero_i, hn::ShiftRight<kSubpixelBits>(hn::Add(min_y, round_up)));
-        const VI j1 = hn::Min(last_row, hn::ShiftRight<kSubpixelBits>(max_y));
+        const VI ci0 = hn::ShiftRight<kSubpixelBits>(hn::Add(min_x, round_up));
+        const VI ci1 = hn::ShiftRight<kSubpixelBits>(max_x);
+        const VI cj0 = hn::ShiftRight<kSubpixelBits>(hn::Add(min_y, round_up));
+        const VI cj1 = hn::ShiftRight<kSubpixelBits>(max_y);
+        const VI i0 = hn::Max(zero_i, ci0), i1 = hn::Min(last_column, ci1);
+        const VI j0 = hn::Max(zero_i, cj0), j1 = hn::Min(last_row, cj1);
         const auto empty = hn::RebindMask(df, hn::Or(hn::Gt(i0, i1), hn::Gt(j0, j1)));
         const VI box_area =
             hn::Mul(hn::Add(hn::Sub(i1, i0), one_i), hn::Add(hn::Sub(j1, j0), one_i));
@@ -198,7 +206,9 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
         hn::StoreU(hn::IfThenElse(clip, two, nearest), df, out.nearest.data() + base);
         hn::StoreU(hn::VecFromMask(di, hn::Or(clip_i, hn::Gt(box_area, blocked_area))), di,
                    out.large.data() + base);
-        auto single = hn::And(hn::Eq(i0, i1), hn::Eq(j0, j1));
+        // One pixel centre in the whole (unclamped) box: then every corner
+        // is within 256 units of it, which draw_single_pixels relies on.
+        auto single = hn::And(hn::Eq(ci0, ci1), hn::Eq(cj0, cj1));
         auto live = hn::AndNot(hn::Or(culled, hn::AndNot(clip, empty)), valid);
         if (fb != nullptr) {
             const auto drawn = hn::AndNot(clip, hn::And(live, hn::RebindMask(df, single)));
@@ -224,7 +234,7 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
 struct SpanConstants {
     VI iota, zero, id;
     VI step_x[3];
-    VF zero_f, one_f, d_origin, d_dx;
+    VF zero_f, one_f, d_origin, d_dx, d_min, d_max;
     int lanes;
 
     explicit SpanConstants(const TriangleSetup& t) {
@@ -239,6 +249,8 @@ struct SpanConstants {
         one_f = hn::Set(df, 1.0f);
         d_origin = hn::Set(df, t.d_origin);
         d_dx = hn::Set(df, t.d_dx);
+        d_min = hn::Set(df, t.d_min);
+        d_max = hn::Set(df, t.d_max);
     }
 };
 
@@ -272,7 +284,10 @@ inline void draw_span(const TriangleSetup& t, const SpanConstants& c, int j, int
         if (hn::AllFalse(di, inside)) continue;
         const VI di_v = hn::Add(offset, hn::Set(di, first - t.i0));
         const VF dx = hn::Mul(c.d_dx, hn::ConvertTo(df, di_v));
+        // As pixel_depth: plane, kept to the corners' range, tested, capped.
         VF d = hn::Add(hn::Add(c.d_origin, dx), dy);
+        d = hn::IfThenElse(hn::Gt(d, c.d_min), d, c.d_min);
+        d = hn::IfThenElse(hn::Lt(d, c.d_max), d, c.d_max);
         const auto ok = hn::And(inside, hn::RebindMask(di, hn::Ge(d, c.zero_f)));
         d = hn::Add(hn::IfThenElse(hn::Lt(d, c.one_f), d, c.one_f), c.zero_f);
         std::int32_t* depth = fb.depth_bits.data() + row + std::size_t(i);
@@ -381,10 +396,13 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb) {
                     d_hi = std::max(d_hi, d);
                 }
             }
+            // Pixels keep to the corners' range, so the bounds may too.
+            const float upper = std::min(d_hi + margin, t.d_max);
+            const float lower = std::max(d_lo - margin, t.d_min);
             float& coarse = fb.coarse[std::size_t(by) * std::size_t(fb.blocks_x) + std::size_t(bx)];
-            if (d_hi + margin < coarse) continue;
+            if (upper < coarse) continue;
             for (int j = y0; j <= y1; ++j) {
-                // An edge crossing the block is within |wide| + |tall| < 2^27
+                // An edge crossing the block is within |wide| + |tall| < 2^28
                 // of zero everywhere in it, so its value here fits.
                 std::int32_t f[3] = {0, 0, 0};
                 for (int k = 0; k < 3; ++k) {
@@ -395,11 +413,11 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb) {
                 draw_span(t, c, j, x0, x1, f, active, fb);
             }
             // Every pixel of a whole covered block now holds at least the
-            // triangle's depth there (all drawn, since d_lo - margin >= 0).
+            // triangle's depth there (all drawn, since lower >= 0).
             const bool whole =
                 x0 == bx * kB && x1 == bx * kB + kB - 1 && y0 == by * kB && y1 == by * kB + kB - 1;
-            if (active == 0 && whole && d_lo - margin >= 0.0f) {
-                coarse = std::max(coarse, std::min(d_lo - margin, 1.0f));
+            if (active == 0 && whole && lower >= 0.0f) {
+                coarse = std::max(coarse, std::min(lower, 1.0f));
             }
         }
     }
@@ -432,9 +450,13 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
                 scratch.live[small++] = k;
             }
         }
-        std::sort(occluders.begin(), occluders.end(),
-                  [](const auto& a, const auto& b) { return a.first > b.first; });
+        // A total order (depths are finite here), so the drawing order
+        // does not depend on the sort either.
+        std::sort(occluders.begin(), occluders.end(), [](const auto& a, const auto& b) {
+            return a.first > b.first || (a.first == b.first && a.second < b.second);
+        });
     }
+    RC5D_CHECK(order.empty() || order.size() == items.size());
     const std::size_t count = order.empty() ? occluders.size() + small : items.size();
     for (std::size_t n = 0; n < count; ++n) {
         std::size_t k;

@@ -72,6 +72,22 @@ TEST(SoftFillRule, TopAndLeftEdgesThroughPixelCentresAreInsideOthersAreNot) {
     }
 }
 
+TEST(SoftFillRule, BottomAndRightEdgesThroughPixelCentresAreOutside) {
+    // The mirror image: corners (4,4), (4,0), (0,4) in pixel units. The
+    // right edge (x = 4) and the bottom edge (y = 4) lose their centres;
+    // the hypotenuse (i + j = 4), now a top-left edge, keeps them.
+    const scene::Scene s({{4.5f, 4.5f, 0}, {4.5f, 0.5f, 0}, {0.5f, 4.5f, 0}}, {{0, 1, 2}}, "t");
+    SoftRenderer renderer;
+    ItemBuffer out;
+    const std::uint32_t ids[] = {0};
+    renderer.render(s, ids, window_view(8, 8), out);
+    for (int j = 0; j < 8; ++j) {
+        for (int i = 0; i < 8; ++i) {
+            EXPECT_EQ(out.id_at(i, j) == 0, i <= 3 && j <= 3 && i + j >= 4) << i << "," << j;
+        }
+    }
+}
+
 TEST(SoftFillRule, TwoTrianglesSharingAnEdgeCoverEachPixelExactlyOnce) {
     TestRng rng(21);
     SoftRenderer renderer;
@@ -150,6 +166,144 @@ TEST(SoftFillRule, AFanAndAGridCoverEveryPixelExactlyOnce) {
     }
 }
 
+// A jittered n x n grid of quads on the plane z = 0 over [-r, r]^2.
+scene::Scene ground_grid(int n, float r, TestRng& rng) {
+    std::vector<glm::vec3> positions;
+    for (int y = 0; y <= n; ++y) {
+        for (int x = 0; x <= n; ++x) {
+            glm::vec3 v(-r + 2.0f * r * float(x) / float(n), -r + 2.0f * r * float(y) / float(n),
+                        0);
+            if (x > 0 && y > 0 && x < n && y < n) {
+                v += 0.3f * r / float(n) *
+                     glm::vec3(float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), 0.0f);
+            }
+            positions.push_back(v);
+        }
+    }
+    std::vector<scene::Triangle> triangles;
+    for (int y = 0; y < n; ++y) {
+        for (int x = 0; x < n; ++x) {
+            const auto i = std::uint32_t(y * (n + 1) + x);
+            triangles.push_back({i, i + 1, i + std::uint32_t(n) + 2});
+            triangles.push_back({i, i + std::uint32_t(n) + 2, i + std::uint32_t(n) + 1});
+        }
+    }
+    return scene::Scene(std::move(positions), std::move(triangles), "ground");
+}
+
+TEST(SoftFillRule, ClippedMeshesStillCoverEveryPixelExactlyOnce) {
+    // A camera close above a ground grid, looking steeply down: the
+    // triangles beneath it cross the near plane, and (coarse grid) the big
+    // ones reach past the guard band, so both are clipped; the pieces must
+    // still meet without cracks or overlaps. The near plane stays closer
+    // than the ground (height >= 0.6, so every pixel's w there is > 0.3).
+    TestRng rng(23);
+    SoftRenderer renderer;
+    for (const auto& [cells, near] : {std::pair{8, 0.05}, std::pair{3, 1e-4}, std::pair{40, 0.3}}) {
+        const scene::Scene grid = ground_grid(cells, 50.0f, rng);
+        for (int trial = 0; trial < 6; ++trial) {
+            scene::Viewpoint vp;
+            vp.position = {rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0.6, 1.0)};
+            const double yaw = rng.uniform(0, 6.28);
+            vp.direction = {0.5 * std::cos(yaw), 0.5 * std::sin(yaw), -1.0};
+            vp.up = {0, 0, 1};
+            vp.fovy_degrees = 60 + 10 * trial;
+            const scene::PinholeCamera camera(vp, 48, 40);
+            const View view = camera_view(camera, near, 1e4);
+            for (int c : coverage(grid, view, renderer)) ASSERT_EQ(c, 1) << cells << " " << trial;
+        }
+    }
+}
+
+TEST(SoftClipping, BothTrianglesOfASharedEdgeGetTheSamePointsBitForBit) {
+    // Two triangles sharing an edge run it in opposite directions; where it
+    // crosses the near plane or the guard band both must place the new
+    // vertex on the same bits, or the pieces can part by a subpixel.
+    TestRng rng(27);
+    const scene::PinholeCamera camera(scene::Viewpoint{}, 64, 48);
+    const detail::ViewConstants vc(camera_view(camera, 0.1, 100.0));
+    int crossings = 0;
+    for (int trial = 0; trial < 20000; ++trial) {
+        auto random_clip = [&](double spread) {
+            return detail::ClipVertex{float(rng.uniform(-spread, spread)),
+                                      float(rng.uniform(-spread, spread)),
+                                      float(rng.uniform(-2, 2)), float(rng.uniform(-1, 2))};
+        };
+        const double spread = trial % 2 == 0 ? 2.0 : 3000.0;  // near plane; guard band too
+        const detail::ClipVertex a = random_clip(spread), b = random_clip(spread);
+        const detail::ClipVertex first[3] = {a, b, random_clip(spread)};
+        const detail::ClipVertex second[3] = {b, a, random_clip(spread)};
+        detail::ClipVertex p[detail::kMaxClipVertices], q[detail::kMaxClipVertices];
+        const int np = detail::clip_polygon(vc, first, p), nq = detail::clip_polygon(vc, second, q);
+        // Every vertex of either polygon that lies on the segment a-b (an
+        // original end or a crossing of it) must be in the other one too.
+        auto on_edge = [&](const detail::ClipVertex& v) {
+            const glm::dvec4 d(double(b.x) - a.x, double(b.y) - a.y, double(b.e) - a.e,
+                               double(b.w) - a.w);
+            const glm::dvec4 r(double(v.x) - a.x, double(v.y) - a.y, double(v.e) - a.e,
+                               double(v.w) - a.w);
+            const double s = glm::dot(r, d) / glm::dot(d, d);
+            return s > 1e-6 && s < 1 - 1e-6 && glm::length(r - s * d) < 1e-6 * glm::length(d);
+        };
+        auto contains = [](const detail::ClipVertex* poly, int n, const detail::ClipVertex& v) {
+            for (int k = 0; k < n; ++k) {
+                if (std::memcmp(&poly[k], &v, sizeof v) == 0) return true;
+            }
+            return false;
+        };
+        for (int k = 0; k < np; ++k) {
+            if (!on_edge(p[k])) continue;
+            ++crossings;
+            ASSERT_TRUE(nq >= 3 && contains(q, nq, p[k]))
+                << "trial " << trial << " np " << np << " nq " << nq << " vertex " << k << ": "
+                << p[k].x << " " << p[k].y << " " << p[k].e << " " << p[k].w;
+        }
+    }
+    EXPECT_GT(crossings, 1000);
+}
+
+// SIMD against the reference on one view, ids and depth bits.
+void expect_same_as_reference(const ItemSet& items, const View& view, const std::string& what);
+
+TEST(SoftRenderer, TinyOddAndHugeViewportsMatchTheReference) {
+    // Triangles reaching thousands of pixels past every side and corner of
+    // small viewports: their boxes clamp to one pixel or a border.
+    TestRng rng(25);
+    for (const auto& [w, h] :
+         {std::pair{1, 1}, std::pair{1, 7}, std::pair{7, 1}, std::pair{8, 8}}) {
+        std::vector<glm::vec3> positions;
+        std::vector<scene::Triangle> triangles;
+        for (std::uint32_t k = 0; k < 3000; ++k) {
+            for (int c = 0; c < 3; ++c) {
+                const double reach = k % 3 == 0 ? 8000.0 : (k % 3 == 1 ? 300.0 : 3.0);
+                positions.emplace_back(float(rng.uniform(-reach, w + reach)),
+                                       float(rng.uniform(-reach, h + reach)),
+                                       float(rng.uniform(-1, 1)));
+            }
+            triangles.push_back({3 * k, 3 * k + 1, 3 * k + 2});
+        }
+        const scene::Scene s(positions, triangles, "reaching");
+        expect_same_as_reference(ItemSet(s), window_view(w, h),
+                                 std::to_string(w) + "x" + std::to_string(h));
+    }
+    const scene::Scene rooms = scene::generate_rooms({}).scene;
+    const scene::RoomsScene with_views = scene::generate_rooms({});
+    const scene::PinholeCamera camera(with_views.views[0], kMaxViewportSize, kMaxViewportSize);
+    expect_same_as_reference(ItemSet(rooms), camera_view(camera, 0.01, 100.0), "4096x4096");
+}
+
+TEST(SoftRenderer, EmptyAndFullyCulledSetsDrawNothing) {
+    const scene::Scene s({{0, 0, 5}, {1, 0, 5}, {0, 1, 5}}, {{0, 1, 2}}, "behind");
+    SoftRenderer renderer;
+    ItemBuffer out;
+    out.with_depth = true;
+    renderer.render(ItemSet(), window_view(16, 9), out);
+    EXPECT_EQ(out.ids, std::vector<std::uint32_t>(16 * 9, kNoItem));
+    EXPECT_EQ(out.depth, std::vector<float>(16 * 9, 1.0f));
+    renderer.render(ItemSet(s), window_view(16, 9), out);  // z = 5: beyond the far plane
+    EXPECT_EQ(out.ids, std::vector<std::uint32_t>(16 * 9, kNoItem));
+}
+
 // Scenes for the comparisons below: the shared ones when present, always
 // the rooms scene.
 std::vector<std::pair<std::string, scene::Scene>> test_scenes(bool shared) {
@@ -204,9 +358,37 @@ void expect_identical(const ItemBuffer& a, const ItemBuffer& b, const std::strin
     EXPECT_EQ(differ, 0u) << what;
 }
 
+// Pins a SIMD target for a scope, whatever way the scope is left.
+class PinnedTarget {
+public:
+    explicit PinnedTarget(std::int64_t bits) { SoftRenderer::force_simd_target(bits); }
+    ~PinnedTarget() { SoftRenderer::force_simd_target(0); }
+    PinnedTarget(const PinnedTarget&) = delete;
+    PinnedTarget& operator=(const PinnedTarget&) = delete;
+};
+
+void expect_same_as_reference(const ItemSet& items, const View& view, const std::string& what) {
+    SoftRenderer reference(SoftConfig{.simd = false});
+    ItemBuffer expected;
+    expected.with_depth = true;
+    reference.render(items, view, expected);
+    for (const auto& target : SoftRenderer::simd_targets()) {
+        const PinnedTarget pin(target.bits);
+        SoftRenderer simd;
+        ItemBuffer got;
+        got.with_depth = true;
+        simd.render(items, view, got);
+        expect_identical(got, expected, what + " on " + target.name);
+    }
+}
+
 TEST(SoftRenderer, EverySimdTargetMatchesTheScalarReferenceBitForBit) {
     const auto targets = SoftRenderer::simd_targets();
     ASSERT_GE(targets.size(), 2u) << "at least one SIMD target and the scalar emulation";
+    // Only what this CPU runs can be compared here: say which.
+    std::printf("SIMD targets compiled and runnable here:");
+    for (const auto& t : targets) std::printf(" %s", t.name.c_str());
+    std::printf("\n");
     TestRng rng(31);
     SoftRenderer reference(SoftConfig{.simd = false});
     int compared = 0;
@@ -221,7 +403,7 @@ TEST(SoftRenderer, EverySimdTargetMatchesTheScalarReferenceBitForBit) {
                 expected.with_depth = true;
                 reference.render(*items, view.view, expected);
                 for (const auto& target : targets) {
-                    SoftRenderer::force_simd_target(target.bits);
+                    const PinnedTarget pin(target.bits);
                     SoftRenderer simd;
                     ItemBuffer got;
                     got.with_depth = true;
@@ -232,10 +414,8 @@ TEST(SoftRenderer, EverySimdTargetMatchesTheScalarReferenceBitForBit) {
             }
         }
     }
-    SoftRenderer::force_simd_target(0);
-    std::printf("compared %d renders over %zu targets:", compared, targets.size());
-    for (const auto& t : targets) std::printf(" %s", t.name.c_str());
-    std::printf("\n");
+    std::printf("compared %d renders on each of %zu targets\n", compared / int(targets.size()),
+                targets.size());
 }
 
 TEST(SoftRenderer, TheResultDoesNotDependOnDrawingOrder) {
@@ -261,6 +441,7 @@ TEST(SoftRenderer, TheResultDoesNotDependOnDrawingOrder) {
                 again.reset(vc.width, vc.height);
                 detail::render_reference(items, vc, again, order);
                 ASSERT_EQ(again.ids, first.ids) << name << " " << view.name << " reference";
+                ASSERT_EQ(again.depth_bits, first.depth_bits) << name << " " << view.name;
             }
         }
     }

@@ -77,11 +77,13 @@ TEST(AreaSampleView, EveryPixelIsTheRayDesignMdDefines) {
             s.box_lo = {-1.0, 0.5, 2.0};
             s.box_hi = {0.5, 1.5, 4.0};
             s.normal_axis = normal;
-            s.high_side = (face + normal) % 2 == 0;
             s.face = DirectionFace{face};
             s.u = rng.uniform(-1, 1);
             s.v = rng.uniform(-1, 1);
-            if (s.face.direction(s.u, s.v)[normal] == 0.0) continue;
+            // The face the rays leave through: the side d points to.
+            const double dn = s.face.direction(s.u, s.v)[normal];
+            if (dn == 0.0) continue;
+            s.high_side = dn > 0.0;
             s.far = 20.0;
             const int w = 12, h = 7;
             expect_view_matches_rays(

@@ -4,10 +4,14 @@
 
 #include <array>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 #include <string>
+
+#include <unistd.h>
 
 #include "scene/error.h"
 #include "scene/obj.h"
@@ -174,16 +178,32 @@ TEST(ObjErrors, DirectoryInsteadOfFile) {
                  {dir.path().string(), "is a directory"});
 }
 
+// Root reads any file whatever its permissions, so as root the load runs in a
+// forked child that first drops to the unprivileged "nobody" ids.
 TEST(ObjErrors, UnreadableFile) {
-    if (::geteuid() == 0) {
-        GTEST_SKIP() << "running as root: file permissions do not stop reads";
-    }
     rc5d::testing::TempDir dir;
     const auto path = dir / "locked.obj";
     std::ofstream(path) << kSquare << "f 1 2 3\n";
     std::filesystem::permissions(path, std::filesystem::perms::none);
-    expect_error([&] { (void)load_obj(path); }, ErrorKind::kBadInput,
-                 {path.string(), "cannot open"});
+    const auto load_and_check = [&] {
+        expect_error([&] { (void)load_obj(path); }, ErrorKind::kBadInput,
+                     {path.string(), "cannot open", "ermission denied"});
+    };
+    if (::geteuid() != 0) {
+        load_and_check();
+        return;
+    }
+    std::filesystem::permissions(dir.path(), std::filesystem::perms::owner_all |
+                                                 std::filesystem::perms::others_exec |
+                                                 std::filesystem::perms::group_exec);
+    EXPECT_EXIT(
+        {
+            constexpr ::uid_t kNobody = 65534;
+            if (::setgid(kNobody) != 0 || ::setuid(kNobody) != 0) std::_Exit(3);
+            load_and_check();
+            std::_Exit(::testing::Test::HasFailure() ? 1 : 0);
+        },
+        ::testing::ExitedWithCode(0), "");
 }
 
 TEST(ObjErrors, EmptyFile) { expect_bad("", {"test.obj", "empty"}); }

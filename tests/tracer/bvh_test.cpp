@@ -17,6 +17,7 @@
 #include "tracer/bvh.h"
 #include "tracer/naive.h"
 #include "tracer/ray_sets.h"
+#include "tracer/watertight.h"
 
 namespace rc5d::tracer {
 namespace {
@@ -89,22 +90,67 @@ INSTANTIATE_TEST_SUITE_P(Scenes, BvhVsBruteForce,
                              return name;
                          });
 
-TEST(Bvh, TiesInDistanceGoToTheSmallerId) {
-    // The same triangle three times, and a fourth in the same plane that
-    // overlaps them: every ray hits several at exactly the same t.
-    const scene::Scene s({{0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {-1, -1, 1}, {2, -1, 1}, {-1, 2, 1}},
-                         {{3, 4, 5}, {0, 1, 2}, {0, 1, 2}, {1, 2, 0}}, "ties");
+TEST(Hit, LosesToNearerThenSmallerId) {
+    const Hit h{7, 2.0f, 0.0f, 0.0f};
+    EXPECT_TRUE(h.loses_to(1.5f, 9));
+    EXPECT_TRUE(h.loses_to(2.0f, 6));
+    EXPECT_FALSE(h.loses_to(2.0f, 7));
+    EXPECT_FALSE(h.loses_to(2.0f, 8));
+    EXPECT_FALSE(h.loses_to(2.5f, 0));
+    EXPECT_TRUE(Hit{}.loses_to(1e30f, 0xFFFFFFFEu));
+}
+
+TEST(Bvh, TiesInDistanceGoToTheSmallerIdWhateverIsVisitedFirst) {
+    // Two coplanar triangles overlapping on x in [-0.5, 0.5]: id 0 reaches
+    // to +x, id 1 to -x, so the tree's lower child (visited first on a tie
+    // of boxes) holds id 1. Rays along +z from z = 0 to the plane z = 1 get
+    // t = 1 exactly from both.
+    const scene::Scene s(
+        {{-0.5f, -1, 1}, {4, -1, 1}, {-0.5f, 1, 1}, {0.5f, -1, 1}, {-4, -1, 1}, {0.5f, 1, 1}},
+        {{0, 1, 2}, {3, 4, 5}}, "ties");
     const Bvh bvh(s, BvhConfig{.max_leaf_size = 1});
     TestRng rng(3);
-    for (int i = 0; i < 1000; ++i) {
+    int ties = 0;
+    for (int i = 0; i < 2000; ++i) {
         Ray ray;
-        ray.org = glm::vec3(float(rng.uniform(0, 0.4)), float(rng.uniform(0, 0.4)), 0);
+        ray.org = glm::vec3(float(rng.uniform(-0.3, 0.3)), float(rng.uniform(-0.2, 0.2)), 0);
         ray.dir = glm::vec3(0, 0, 1);
         const Hit truth = naive_closest_hit(s, ray);
         const Hit got = bvh.closest_hit(ray);
         ASSERT_EQ(got.id, truth.id);
         ASSERT_EQ(got.t, truth.t);
-        EXPECT_EQ(got.id, 0u) << "triangle 0 covers every ray at the same t";
+        // Where both are hit at exactly the same t, id 0 must win.
+        float t0, t1, u, v;
+        const WatertightRay w(ray);
+        const auto a = s.vertices(0), b = s.vertices(1);
+        if (intersect_watertight(w, a[0], a[1], a[2], INFINITY, t0, u, v) &&
+            intersect_watertight(w, b[0], b[1], b[2], INFINITY, t1, u, v) && t0 == t1) {
+            ++ties;
+            EXPECT_EQ(got.id, 0u);
+        }
+    }
+    EXPECT_GT(ties, 1000);
+}
+
+TEST(Bvh, RaysFromFarAwayAgreeWithBruteForce) {
+    // Origins 100 and 10,000 times the scene's size away, aimed at points
+    // of the scene: the triangle test's rounding grows with the origin's
+    // coordinates, and the traversal must widen its boxes to match.
+    const scene::Scene mesh = rc5d::testing::icosphere(4, {3, -2, 1}, 1.0, 0.2, 8);
+    const Bvh bvh(mesh);
+    TestRng rng(13);
+    for (double away : {100.0, 1e4}) {
+        std::vector<Ray> rays;
+        for (int i = 0; i < 4000; ++i) {
+            const glm::dvec3 target =
+                glm::dvec3(3, -2, 1) + 1.2 * random_direction(rng) * rng.uniform();
+            const glm::dvec3 org = target + away * random_direction(rng);
+            Ray ray;
+            ray.org = glm::vec3(org);
+            ray.dir = glm::vec3(glm::normalize(target - org));
+            rays.push_back(ray);
+        }
+        expect_same_as_brute_force(mesh, bvh, rays, "from " + std::to_string(away) + " away");
     }
 }
 
