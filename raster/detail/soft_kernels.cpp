@@ -110,8 +110,7 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
     // Corner arrays are padded for this many lanes, no more.
     RC5D_CHECK_LE(lanes, ItemSet::kPadding);
     const std::size_t n = items.size();
-    const std::size_t padded = (n + ItemSet::kPadding - 1) / ItemSet::kPadding * ItemSet::kPadding;
-    out.resize(padded);
+    out.resize(n);
 
     VF m[4][4];
     for (int r = 0; r < 4; ++r) {
@@ -138,13 +137,12 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
         auto clip = hn::FirstN(df, 0);  // none yet
         auto not_finite = hn::FirstN(df, 0);
         const auto valid = hn::FirstN(df, n - base);
-        VI snapped_x[3], snapped_y[3];
-        VF snapped_d[3];
+        VF clip_coords[3][4];
         for (int c = 0; c < 3; ++c) {
             const VF x = hn::LoadU(df, items.corner(c, 0) + base);
             const VF y = hn::LoadU(df, items.corner(c, 1) + base);
             const VF z = hn::LoadU(df, items.corner(c, 2) + base);
-            VF clip_coord[4];
+            VF(&clip_coord)[4] = clip_coords[c];
             for (int r = 0; r < 4; ++r) {
                 const VF p = hn::Mul(m[r][0], x);
                 const VF q = hn::Mul(m[r][1], y);
@@ -167,8 +165,19 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
             const auto guard = hn::Or(hn::Or(hn::Gt(cx, gx), hn::Lt(cx, hn::Neg(gx))),
                                       hn::Or(hn::Gt(cy, gy), hn::Lt(cy, hn::Neg(gy))));
             clip = hn::Or(clip, hn::Or(near, guard));
+        }
+        const auto culled = hn::Or(hn::Or(hn::Or(all_left, all_right), hn::Or(all_bottom, all_top)),
+                                   hn::Or(hn::Or(all_near, all_far), not_finite));
+        // Views often see few of the triangles, and neighbours in a set tend
+        // to be culled together.
+        if (hn::AllTrue(df, hn::Or(culled, hn::Not(valid)))) continue;
 
-            // Projection for the fast route (other lanes are ignored).
+        // Projection for the fast route (other lanes are ignored).
+        VI snapped_x[3], snapped_y[3];
+        VF snapped_d[3];
+        for (int c = 0; c < 3; ++c) {
+            const VF cx = clip_coords[c][0], cy = clip_coords[c][1], ce = clip_coords[c][2],
+                     cw = clip_coords[c][3];
             const VF nx = hn::Div(cx, cw), ny = hn::Div(cy, cw), depth = hn::Div(ce, cw);
             const VF wx = hn::Add(hn::Mul(nx, half_w), half_w);
             const VF wy = hn::Add(hn::Mul(hn::Neg(ny), half_h), half_h);
@@ -184,12 +193,7 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
             snapped_x[c] = ix;
             snapped_y[c] = iy;
             snapped_d[c] = depth;
-            hn::StoreU(ix, di, out.x[c].data() + base);
-            hn::StoreU(iy, di, out.y[c].data() + base);
-            hn::StoreU(depth, df, out.d[c].data() + base);
         }
-        const auto culled = hn::Or(hn::Or(hn::Or(all_left, all_right), hn::Or(all_bottom, all_top)),
-                                   hn::Or(hn::Or(all_near, all_far), not_finite));
         // Fast-route triangles whose box holds no pixel centre of the
         // viewport go no further (setup_triangle would reject them too).
         const VI ci0 = hn::ShiftRight<kSubpixelBits>(hn::Add(min_x, round_up));
@@ -201,11 +205,6 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
         const auto empty = hn::RebindMask(df, hn::Or(hn::Gt(i0, i1), hn::Gt(j0, j1)));
         const VI box_area =
             hn::Mul(hn::Add(hn::Sub(i1, i0), one_i), hn::Add(hn::Sub(j1, j0), one_i));
-        const VF nearest = hn::Max(hn::Max(snapped_d[0], snapped_d[1]), snapped_d[2]);
-        const auto clip_i = hn::RebindMask(di, clip);
-        hn::StoreU(hn::IfThenElse(clip, two, nearest), df, out.nearest.data() + base);
-        hn::StoreU(hn::VecFromMask(di, hn::Or(clip_i, hn::Gt(box_area, blocked_area))), di,
-                   out.large.data() + base);
         // One pixel centre in the whole (unclamped) box: then every corner
         // is within 256 units of it, which draw_single_pixels relies on.
         auto single = hn::And(hn::Eq(ci0, ci1), hn::Eq(cj0, cj1));
@@ -218,14 +217,30 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
                 live = hn::AndNot(drawn, live);
             }
         }
-        const VI route_clip = hn::Set(di, static_cast<std::int32_t>(Route::kClip));
-        const VI route_fast = hn::Set(di, static_cast<std::int32_t>(Route::kFast));
-        const VI routes =
-            hn::IfThenElseZero(hn::RebindMask(di, live),
-                               hn::IfThenElse(hn::RebindMask(di, clip), route_clip, route_fast));
-        hn::StoreU(routes, di, out.route.data() + base);
-        live_count += hn::CompressStore(hn::Add(hn::Set(di, std::int32_t(base)), iota),
-                                        hn::RebindMask(di, live), di, out.live.data() + live_count);
+        if (hn::AllFalse(df, live)) continue;
+        // The live lanes, compressed in registers and stored as whole vectors
+        // (the arrays have room): a compressing store to memory is slow on
+        // some CPUs (AMD Zen 4).
+        const auto live_i = hn::RebindMask(di, live);
+        const std::size_t slot = live_count;
+        const auto put_i = [&](VI v, std::vector<std::int32_t>& to) {
+            hn::StoreU(hn::Compress(v, live_i), di, to.data() + slot);
+        };
+        const auto put_f = [&](VF v, std::vector<float>& to) {
+            hn::StoreU(hn::Compress(v, live), df, to.data() + slot);
+        };
+        put_i(hn::Add(hn::Set(di, std::int32_t(base)), iota), out.index);
+        for (int c = 0; c < 3; ++c) {
+            put_i(snapped_x[c], out.x[c]);
+            put_i(snapped_y[c], out.y[c]);
+            put_f(snapped_d[c], out.d[c]);
+        }
+        const auto clip_i = hn::RebindMask(di, clip);
+        const VF nearest = hn::Max(hn::Max(snapped_d[0], snapped_d[1]), snapped_d[2]);
+        put_f(hn::IfThenElse(clip, two, nearest), out.nearest);
+        put_i(hn::VecFromMask(di, hn::Or(clip_i, hn::Gt(box_area, blocked_area))), out.large);
+        put_i(hn::VecFromMask(di, clip_i), out.clip);
+        live_count += hn::CountTrue(di, live_i);
     }
     out.live_count = live_count;
 }
@@ -438,16 +453,15 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
     };
     // Large triangles first, nearest first, then the rest in set order (or
     // everything in the order given).
-    std::vector<std::pair<float, std::int32_t>>& occluders = scratch.occluders;
-    occluders.clear();
-    std::size_t small = 0;
+    const auto live_count = static_cast<std::int32_t>(scratch.live_count);
+    std::vector<std::int32_t>& slots = scratch.slots;
+    slots.clear();
     if (order.empty()) {
-        for (std::size_t n = 0; n < scratch.live_count; ++n) {
-            const std::int32_t k = scratch.live[n];
-            if (scratch.large[std::size_t(k)] != 0) {
-                occluders.emplace_back(scratch.nearest[std::size_t(k)], k);
-            } else {
-                scratch.live[small++] = k;
+        std::vector<std::pair<float, std::int32_t>>& occluders = scratch.occluders;
+        occluders.clear();
+        for (std::int32_t n = 0; n < live_count; ++n) {
+            if (scratch.large[std::size_t(n)] != 0) {
+                occluders.emplace_back(scratch.nearest[std::size_t(n)], n);
             }
         }
         // A total order (depths are finite here), so the drawing order
@@ -455,25 +469,28 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
         std::sort(occluders.begin(), occluders.end(), [](const auto& a, const auto& b) {
             return a.first > b.first || (a.first == b.first && a.second < b.second);
         });
-    }
-    RC5D_CHECK(order.empty() || order.size() == items.size());
-    const std::size_t count = order.empty() ? occluders.size() + small : items.size();
-    for (std::size_t n = 0; n < count; ++n) {
-        std::size_t k;
-        if (!order.empty()) {
-            k = order[n];
-        } else if (n < occluders.size()) {
-            k = std::size_t(occluders[n].second);
-        } else {
-            k = std::size_t(scratch.live[n - occluders.size()]);
+        for (const auto& o : occluders) slots.push_back(o.second);
+        for (std::int32_t n = 0; n < live_count; ++n) {
+            if (scratch.large[std::size_t(n)] == 0) slots.push_back(n);
         }
-        const auto route = static_cast<Route>(scratch.route[k]);
-        if (route == Route::kCulled) continue;
+    } else {
+        RC5D_CHECK_EQ(order.size(), items.size());
+        scratch.slot_of.assign(items.size(), -1);
+        for (std::int32_t n = 0; n < live_count; ++n) {
+            scratch.slot_of[std::size_t(scratch.index[std::size_t(n)])] = n;
+        }
+        for (const std::uint32_t k : order) {
+            if (scratch.slot_of[k] >= 0) slots.push_back(scratch.slot_of[k]);
+        }
+    }
+    for (const std::int32_t slot : slots) {
+        const auto n = std::size_t(slot);
+        const auto k = std::size_t(scratch.index[n]);
         const auto id = static_cast<std::int32_t>(items.ids()[k]);
-        if (route == Route::kFast) {
-            const SnappedVertex snapped[3] = {{scratch.x[0][k], scratch.y[0][k], scratch.d[0][k]},
-                                              {scratch.x[1][k], scratch.y[1][k], scratch.d[1][k]},
-                                              {scratch.x[2][k], scratch.y[2][k], scratch.d[2][k]}};
+        if (scratch.clip[n] == 0) {
+            const SnappedVertex snapped[3] = {{scratch.x[0][n], scratch.y[0][n], scratch.d[0][n]},
+                                              {scratch.x[1][n], scratch.y[1][n], scratch.d[1][n]},
+                                              {scratch.x[2][n], scratch.y[2][n], scratch.d[2][n]}};
             TriangleSetup setup;
             if (setup_triangle(snapped, vc.width, vc.height, id, setup)) draw(setup);
         } else {

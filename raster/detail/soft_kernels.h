@@ -10,32 +10,38 @@
 
 namespace rc5d::raster::detail {
 
-// The front end's output, one entry per triangle (padded), and the
-// triangles that go on, in order.
+// The front end's output: the triangles that go on (live), compacted, slot
+// n for the n-th in set order. Culled triangles cost no stores, which
+// matters when a view sees few of many triangles.
 struct FrontEndScratch {
+    std::vector<std::int32_t> index;  // slot -> index into the ItemSet
+    // Snapped corners and depths (fast route; ignored for clip).
     std::vector<std::int32_t> x[3], y[3];
     std::vector<float> d[3];
-    std::vector<std::int32_t> route;
+    std::vector<std::int32_t> clip;  // nonzero: clip route
     // Reversed depth of the nearest corner (2 for triangles to clip, which
     // reach the near plane), and whether the box is large: large ones are
     // drawn first, nearest first, so that they hide what lies behind them
     // from the coarse depth test.
     std::vector<float> nearest;
     std::vector<std::int32_t> large;
-    std::vector<std::int32_t> live;
     std::size_t live_count = 0;
-    std::vector<std::pair<float, std::int32_t>> occluders;
+    std::vector<std::pair<float, std::int32_t>> occluders;  // (nearest, slot)
+    std::vector<std::int32_t> slots;                        // drawing order
+    std::vector<std::int32_t> slot_of;                      // index -> slot, or -1
 
+    // Room for n triangles; stores write whole vectors, so more.
     void resize(std::size_t n) {
+        const std::size_t room = n + 64;
+        index.resize(room);
         for (int c = 0; c < 3; ++c) {
-            x[c].resize(n);
-            y[c].resize(n);
-            d[c].resize(n);
+            x[c].resize(room);
+            y[c].resize(room);
+            d[c].resize(room);
         }
-        route.resize(n);
-        nearest.resize(n);
-        large.resize(n);
-        live.resize(n + 64);  // compressed stores may write a whole vector
+        clip.resize(room);
+        nearest.resize(room);
+        large.resize(room);
     }
 };
 
