@@ -8,6 +8,7 @@
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -367,6 +368,25 @@ bool columns_in_rows(const TriangleSetup& t, int y0, int y1, int& first, int& la
     return first <= last;
 }
 
+// The least reversed depth in block (bx, by) as it stands, or -1 while a
+// pixel of it is empty: a lower bound for Framebuffer::coarse. Rows are read
+// as whole kBlock-wide vectors; past the right edge they reach into the next
+// row or the padding, which can only lower the bound.
+float block_min_depth(const Framebuffer& fb, int bx, int by) {
+    const DI di;
+    constexpr int kB = Framebuffer::kBlock;
+    const int lanes = static_cast<int>(hn::Lanes(di));
+    VI low = hn::Set(di, std::numeric_limits<std::int32_t>::max());
+    const int y1 = std::min(fb.height, by * kB + kB);
+    for (int y = by * kB; y < y1; ++y) {
+        const std::int32_t* row = fb.depth_bits.data() + std::size_t(y) * std::size_t(fb.width);
+        for (int x = bx * kB; x < bx * kB + kB; x += lanes)
+            low = hn::Min(low, hn::LoadU(di, row + x));
+    }
+    const std::int32_t bits = hn::GetLane(hn::MinOfLanes(di, low));
+    return bits >= 0 ? std::bit_cast<float>(bits) : -1.0f;
+}
+
 // A large triangle: block by block, each row of blocks only where the edges
 // allow. Blocks the triangle misses are skipped on their corners' edge
 // functions (linear, so extreme at corners); in the
@@ -428,14 +448,42 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb) {
                 draw_span(t, c, j, x0, x1, f, active, fb);
             }
             // Every pixel of a whole covered block now holds at least the
-            // triangle's depth there (all drawn, since lower >= 0).
+            // triangle's depth there (all drawn, since lower >= 0); a block
+            // covered in part may have been filled by this and earlier ones.
             const bool whole =
                 x0 == bx * kB && x1 == bx * kB + kB - 1 && y0 == by * kB && y1 == by * kB + kB - 1;
             if (active == 0 && whole && lower >= 0.0f) {
                 coarse = std::max(coarse, std::min(lower, 1.0f));
+            } else {
+                coarse = std::max(coarse, block_min_depth(fb, bx, by));
             }
         }
     }
+}
+
+// Whether every block the snapped triangle's box touches is already nearer
+// everywhere than its nearest corner: then none of its pixels can win (they
+// keep to the corners' depth range) and it needs no set-up.
+bool hidden_by_coarse(const Framebuffer& fb, const SnappedVertex (&v)[3], float nearest) {
+    constexpr int kB = Framebuffer::kBlock;
+    const std::int32_t min_x = std::min({v[0].x, v[1].x, v[2].x});
+    const std::int32_t max_x = std::max({v[0].x, v[1].x, v[2].x});
+    const std::int32_t min_y = std::min({v[0].y, v[1].y, v[2].y});
+    const std::int32_t max_y = std::max({v[0].y, v[1].y, v[2].y});
+    const int i0 = std::max(0, (min_x + kSubpixelScale - 1) >> kSubpixelBits);
+    const int i1 = std::min(fb.width - 1, max_x >> kSubpixelBits);
+    const int j0 = std::max(0, (min_y + kSubpixelScale - 1) >> kSubpixelBits);
+    const int j1 = std::min(fb.height - 1, max_y >> kSubpixelBits);
+    if (i0 > i1 || j0 > j1) return true;  // no pixel centre: set-up rejects it too
+    for (int by = j0 / kB; by <= j1 / kB; ++by) {
+        for (int bx = i0 / kB; bx <= i1 / kB; ++bx) {
+            if (!(nearest <
+                  fb.coarse[std::size_t(by) * std::size_t(fb.blocks_x) + std::size_t(bx)])) {
+                return false;
+            }
+        }
+    }
+    return true;
 }
 
 void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
@@ -491,6 +539,7 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
             const SnappedVertex snapped[3] = {{scratch.x[0][n], scratch.y[0][n], scratch.d[0][n]},
                                               {scratch.x[1][n], scratch.y[1][n], scratch.d[1][n]},
                                               {scratch.x[2][n], scratch.y[2][n], scratch.d[2][n]}};
+            if (hidden_by_coarse(fb, snapped, scratch.nearest[n])) continue;
             TriangleSetup setup;
             if (setup_triangle(snapped, vc.width, vc.height, id, setup)) draw(setup);
         } else {
