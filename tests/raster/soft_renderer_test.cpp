@@ -52,6 +52,15 @@ std::vector<int> coverage(const scene::Scene& s, const View& view, SoftRenderer&
     return count;
 }
 
+// Triangle 0 of `s` alone in an 8 x 8 window view.
+ItemBuffer render_8x8(const scene::Scene& s) {
+    SoftRenderer renderer;
+    ItemBuffer out;
+    const std::uint32_t ids[] = {0};
+    renderer.render(s, ids, window_view(8, 8), out);
+    return out;
+}
+
 TEST(SoftFillRule, TopAndLeftEdgesThroughPixelCentresAreInsideOthersAreNot) {
     // Corners on pixel centres: (0,0), (4,0), (0,4) in pixel units. The top
     // edge (y = 0) and the left edge (x = 0) keep their centres; the
@@ -60,10 +69,7 @@ TEST(SoftFillRule, TopAndLeftEdgesThroughPixelCentresAreInsideOthersAreNot) {
         std::vector<scene::Triangle> t = {flip ? scene::Triangle{0, 2, 1}
                                                : scene::Triangle{0, 1, 2}};
         const scene::Scene s({{0.5f, 0.5f, 0}, {4.5f, 0.5f, 0}, {0.5f, 4.5f, 0}}, t, "t");
-        SoftRenderer renderer;
-        ItemBuffer out;
-        const std::uint32_t ids[] = {0};
-        renderer.render(s, ids, window_view(8, 8), out);
+        const ItemBuffer out = render_8x8(s);
         for (int j = 0; j < 8; ++j) {
             for (int i = 0; i < 8; ++i) {
                 EXPECT_EQ(out.id_at(i, j) == 0, i + j <= 3) << i << "," << j << " flip " << flip;
@@ -77,10 +83,7 @@ TEST(SoftFillRule, BottomAndRightEdgesThroughPixelCentresAreOutside) {
     // right edge (x = 4) and the bottom edge (y = 4) lose their centres;
     // the hypotenuse (i + j = 4), now a top-left edge, keeps them.
     const scene::Scene s({{4.5f, 4.5f, 0}, {4.5f, 0.5f, 0}, {0.5f, 4.5f, 0}}, {{0, 1, 2}}, "t");
-    SoftRenderer renderer;
-    ItemBuffer out;
-    const std::uint32_t ids[] = {0};
-    renderer.render(s, ids, window_view(8, 8), out);
+    const ItemBuffer out = render_8x8(s);
     for (int j = 0; j < 8; ++j) {
         for (int i = 0; i < 8; ++i) {
             EXPECT_EQ(out.id_at(i, j) == 0, i <= 3 && j <= 3 && i + j >= 4) << i << "," << j;
