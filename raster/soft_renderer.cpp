@@ -19,6 +19,7 @@ void SoftRenderer::render(const ItemSet& items, const View& view, ItemBuffer& ou
     const detail::ViewConstants constants(view);
     scratch_->framebuffer.take_ids_from(out);
     scratch_->framebuffer.reset(view.width, view.height);
+    scratch_->front_end.stats = SoftStats{.triangles = items.size()};
     if (config_.simd) {
         detail::render_dispatch(items, constants, scratch_->framebuffer, scratch_->front_end);
         detail::resolve_dispatch(scratch_->framebuffer, out);
@@ -27,6 +28,8 @@ void SoftRenderer::render(const ItemSet& items, const View& view, ItemBuffer& ou
         detail::resolve(scratch_->framebuffer, out);
     }
 }
+
+const SoftStats& SoftRenderer::last_stats() const { return scratch_->front_end.stats; }
 
 std::vector<SoftRenderer::Target> SoftRenderer::simd_targets() {
     std::vector<Target> targets;

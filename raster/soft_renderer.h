@@ -25,6 +25,17 @@
 
 namespace rc5d::raster {
 
+// What the last render did with its triangles, for measurements and tests.
+// Counted by the SIMD path; the scalar reference path sets only `triangles`.
+struct SoftStats {
+    std::size_t triangles = 0;      // in the set
+    std::size_t one_pixel = 0;      // drawn by the front end's one-pixel path
+    std::size_t set_up = 0;         // set up and rasterised (clipped pieces counted once each)
+    std::size_t clipped = 0;        // sent through clipping (near plane, guard band)
+    std::size_t hidden = 0;         // dropped before set-up: behind the coarse depth
+    std::size_t hidden_blocks = 0;  // blocks of large triangles skipped on coarse depth
+};
+
 struct SoftConfig {
     // false: the plain scalar reference path (slow; the SIMD kernels'
     // specification, which the tests compare them against).
@@ -38,6 +49,7 @@ public:
     [[nodiscard]] std::string_view name() const override { return "soft"; }
     using Renderer::render;
     void render(const ItemSet& items, const View& view, ItemBuffer& out) override;
+    [[nodiscard]] const SoftStats& last_stats() const;
 
     // The instruction sets compiled in that this CPU runs (best first), and
     // a way to pin one for tests and benchmarks (0 unpins). Process-wide.

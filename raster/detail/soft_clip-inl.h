@@ -68,6 +68,11 @@ void clip_and_draw(const ViewConstants& vc, const ClipVertex (&corners)[3], std:
     ClipVertex polygon[kMaxClipVertices];
     const int count = clip_polygon(vc, corners, polygon);
     if (count < 3) return;
+    // Clipping leaves w >= the near plane's w > 0 for a well-formed view; a
+    // degenerate matrix may not, and such a polygon has no projection.
+    for (int k = 0; k < count; ++k) {
+        if (!(polygon[k].w > 0.0f)) return;
+    }
     SnappedVertex snapped[kMaxClipVertices];
     for (int k = 0; k < count; ++k) snapped[k] = project(vc, polygon[k]);
     // The fan piece of largest area carries the depth plane for all of them,

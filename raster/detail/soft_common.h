@@ -110,7 +110,10 @@ inline unsigned outcode(const ViewConstants& vc, const ClipVertex& c) {
     if (c.x > c.w) code |= kRight;
     if (c.y < -c.w) code |= kBottom;
     if (c.y > c.w) code |= kTop;
-    if (c.e > c.w) code |= kNear;  // z < -w
+    // z < -w; and w <= 0 (or NaN), which no point inside a view's volume
+    // has and a well-formed view puts beyond its near plane anyway: such a
+    // corner is clipped, never projected.
+    if (c.e > c.w || !(c.w > 0.0f)) code |= kNear;
     if (c.e < 0.0f) code |= kFar;  // z > w
     const float gx = vc.guard_x * c.w, gy = vc.guard_y * c.w;
     if (c.x > gx || c.x < -gx || c.y > gy || c.y < -gy) code |= kGuard;
@@ -185,8 +188,10 @@ inline float plane_depth(const TriangleSetup& t, int di, int dj) {
 }
 
 // What a covered pixel's depth becomes: the plane's value kept to the
-// corners' range (exact inside the snapped triangle, so this only undoes
-// rounding, which for a steep sliver's extrapolated plane can be large),
+// corners' range (inside the snapped triangle this only undoes rounding,
+// which for a steep sliver's extrapolated plane can be large; a clipped
+// piece takes the plane of its polygon's largest piece and the range of the
+// whole polygon, which that plane need not meet exactly),
 // false beyond the far plane (d < 0), at most 1, and -0 as +0.
 inline bool pixel_depth(const TriangleSetup& t, float plane, float& d) {
     d = plane > t.d_min ? plane : t.d_min;

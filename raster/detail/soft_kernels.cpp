@@ -155,7 +155,9 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
                 hn::Or(not_finite, hn::Not(hn::And(hn::And(hn::IsFinite(cx), hn::IsFinite(cy)),
                                                    hn::And(hn::IsFinite(ce), hn::IsFinite(cw)))));
             const VF neg_w = hn::Neg(cw);
-            const auto near = hn::Gt(ce, cw);
+            // Beyond the near plane, or at or behind the eye's plane (never
+            // so for a well-formed view; see outcode).
+            const auto near = hn::Or(hn::Gt(ce, cw), hn::Not(hn::Gt(cw, zero)));
             all_left = hn::And(all_left, hn::Lt(cx, neg_w));
             all_right = hn::And(all_right, hn::Gt(cx, cw));
             all_bottom = hn::And(all_bottom, hn::Lt(cy, neg_w));
@@ -215,6 +217,7 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
             if (!hn::AllFalse(df, drawn)) {
                 draw_single_pixels(snapped_x, snapped_y, snapped_d, i0, j0, drawn,
                                    items.ids().data() + base, *fb);
+                out.stats.one_pixel += hn::CountTrue(df, drawn);
                 live = hn::AndNot(drawn, live);
             }
         }
@@ -368,20 +371,24 @@ bool columns_in_rows(const TriangleSetup& t, int y0, int y1, int& first, int& la
     return first <= last;
 }
 
-// The least reversed depth in block (bx, by) as it stands, or -1 while a
-// pixel of it is empty: a lower bound for Framebuffer::coarse. Rows are read
-// as whole kBlock-wide vectors; past the right edge they reach into the next
-// row or the padding, which can only lower the bound.
+// The least reversed depth in block (bx, by) (its part inside the viewport)
+// as it stands, or -1 while a pixel of it is empty: a lower bound for
+// Framebuffer::coarse. Rows are read as whole vectors (the buffer's padding
+// allows it) and the lanes past the right edge are ignored.
 float block_min_depth(const Framebuffer& fb, int bx, int by) {
     const DI di;
     constexpr int kB = Framebuffer::kBlock;
     const int lanes = static_cast<int>(hn::Lanes(di));
-    VI low = hn::Set(di, std::numeric_limits<std::int32_t>::max());
+    const VI none = hn::Set(di, std::numeric_limits<std::int32_t>::max());
+    VI low = none;
+    const int x1 = std::min(fb.width, bx * kB + kB);
     const int y1 = std::min(fb.height, by * kB + kB);
     for (int y = by * kB; y < y1; ++y) {
         const std::int32_t* row = fb.depth_bits.data() + std::size_t(y) * std::size_t(fb.width);
-        for (int x = bx * kB; x < bx * kB + kB; x += lanes)
-            low = hn::Min(low, hn::LoadU(di, row + x));
+        for (int x = bx * kB; x < x1; x += lanes) {
+            const auto inside = hn::FirstN(di, std::size_t(x1 - x));
+            low = hn::Min(low, hn::IfThenElse(inside, hn::LoadU(di, row + x), none));
+        }
     }
     const std::int32_t bits = hn::GetLane(hn::MinOfLanes(di, low));
     return bits >= 0 ? std::bit_cast<float>(bits) : -1.0f;
@@ -394,7 +401,7 @@ float block_min_depth(const Framebuffer& fb, int bx, int by) {
 // small there (32 bits, whatever the triangle's size); blocks already
 // nearer everywhere than the triangle can be (Framebuffer::coarse) are
 // skipped. None of it changes a pixel's result.
-void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb) {
+void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats) {
     const SpanConstants c(t);
     constexpr int kB = Framebuffer::kBlock;
     // Bounds on the float depth of any pixel of the box: the plane's value
@@ -431,11 +438,16 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb) {
                     d_hi = std::max(d_hi, d);
                 }
             }
-            // Pixels keep to the corners' range, so the bounds may too.
-            const float upper = std::min(d_hi + margin, t.d_max);
-            const float lower = std::max(d_lo - margin, t.d_min);
+            // Pixels are the plane kept to [d_min, d_max] (for a clipped
+            // piece that range is the whole polygon's, which its plane need
+            // not meet), and clamping is monotone: so are the bounds.
+            const float upper = std::clamp(d_hi + margin, t.d_min, t.d_max);
+            const float lower = std::clamp(d_lo - margin, t.d_min, t.d_max);
             float& coarse = fb.coarse[std::size_t(by) * std::size_t(fb.blocks_x) + std::size_t(bx)];
-            if (upper < coarse) continue;
+            if (upper < coarse) {
+                ++stats.hidden_blocks;
+                continue;
+            }
             for (int j = y0; j <= y1; ++j) {
                 // An edge crossing the block is within |wide| + |tall| < 2^28
                 // of zero everywhere in it, so its value here fits.
@@ -492,11 +504,12 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
     // of order independence) sends every triangle down the general path.
     front_end(items, vc, scratch, order.empty() ? &fb : nullptr);
     auto draw = [&](const TriangleSetup& setup) {
+        ++scratch.stats.set_up;
         if (setup.fits_int32 &&
             (setup.i1 - setup.i0 + 1) * (setup.j1 - setup.j0 + 1) <= kBlockedArea) {
             rasterize_rows(setup, fb);
         } else {
-            rasterize_blocks(setup, fb);
+            rasterize_blocks(setup, fb, scratch.stats);
         }
     };
     // Large triangles first, nearest first, then the rest in set order (or
@@ -539,7 +552,10 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
             const SnappedVertex snapped[3] = {{scratch.x[0][n], scratch.y[0][n], scratch.d[0][n]},
                                               {scratch.x[1][n], scratch.y[1][n], scratch.d[1][n]},
                                               {scratch.x[2][n], scratch.y[2][n], scratch.d[2][n]}};
-            if (hidden_by_coarse(fb, snapped, scratch.nearest[n])) continue;
+            if (hidden_by_coarse(fb, snapped, scratch.nearest[n])) {
+                ++scratch.stats.hidden;
+                continue;
+            }
             TriangleSetup setup;
             if (setup_triangle(snapped, vc.width, vc.height, id, setup)) draw(setup);
         } else {
@@ -548,6 +564,7 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
                 corners[c] = to_clip(vc, items.corner(c, 0)[k], items.corner(c, 1)[k],
                                      items.corner(c, 2)[k]);
             }
+            ++scratch.stats.clipped;
             clip_and_draw(vc, corners, id, draw);
         }
     }

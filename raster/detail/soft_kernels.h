@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "raster/detail/soft_common.h"
+#include "raster/soft_renderer.h"
 
 namespace rc5d::raster::detail {
 
@@ -29,6 +30,7 @@ struct FrontEndScratch {
     std::vector<std::pair<float, std::int32_t>> occluders;  // (nearest, slot)
     std::vector<std::int32_t> slots;                        // drawing order
     std::vector<std::int32_t> slot_of;                      // index -> slot, or -1
+    SoftStats stats;                                        // of the last render
 
     // Room for n triangles; stores write whole vectors, so more.
     void resize(std::size_t n) {

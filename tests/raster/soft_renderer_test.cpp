@@ -421,6 +421,69 @@ TEST(SoftRenderer, EverySimdTargetMatchesTheScalarReferenceBitForBit) {
                 targets.size());
 }
 
+// A wall filling the view, layers just behind it (a few ulps to 1e-5 of its
+// distance), a floor through the near plane with layers just below it
+// (clipped, so their pieces share a depth plane), and many small triangles in
+// front of, on and behind the wall: what the coarse depth test works on.
+scene::Scene layered_scene(TestRng& rng) {
+    std::vector<glm::vec3> positions;
+    std::vector<scene::Triangle> triangles;
+    auto quad = [&](glm::vec3 a, glm::vec3 b, glm::vec3 c, glm::vec3 d) {
+        const auto i = std::uint32_t(positions.size());
+        positions.insert(positions.end(), {a, b, c, d});
+        triangles.push_back({i, i + 1, i + 2});
+        triangles.push_back({i, i + 2, i + 3});
+    };
+    for (int k = 0; k < 1500; ++k) {
+        const float x = float(rng.uniform(-4, 4)), y = float(rng.uniform(-3, 3));
+        // Mostly behind the wall at z = -5, some in front, some on it.
+        const float z = k % 10 == 0
+                            ? -5.0f
+                            : float(k % 4 == 0 ? rng.uniform(-4.9, -2) : rng.uniform(-30, -5.01));
+        const auto i = std::uint32_t(positions.size());
+        const float r = float(rng.uniform(0.01, 0.6));
+        positions.push_back({x, y, z});
+        positions.push_back({x + r, y + float(rng.uniform(-r, r)),
+                             z + float(rng.uniform(-0.1, 0.1)) * (z != -5.0f ? 1.0f : 0.0f)});
+        positions.push_back({x + float(rng.uniform(-r, r)), y + r, z});
+        triangles.push_back({i, i + 1, i + 2});
+    }
+    for (const float behind : {0.0f, 1e-7f, 1e-6f, 1e-5f}) {
+        const float z = -5.0f * (1.0f + behind);
+        quad({-40, -40, z}, {40, -40, z}, {40, 40, z}, {-40, 40, z});
+    }
+    for (const float below : {0.0f, 1e-7f, 1e-6f, 1e-5f}) {
+        const float y = -1.0f - below;
+        quad({-40, y, 1}, {40, y, 1}, {40, y, -50}, {-40, y, -50});
+    }
+    return scene::Scene(std::move(positions), std::move(triangles), "layered");
+}
+
+TEST(SoftRenderer, CoarseDepthSkipsOnlyWhatIsHidden) {
+    // Odd sizes put partial blocks on the right and bottom edges; each SIMD
+    // target must still give the reference's bits, while the coarse test
+    // (which only the SIMD path has) drops hidden triangles and blocks.
+    TestRng rng(43);
+    const scene::Scene s = layered_scene(rng);
+    const ItemSet items(s);
+    SoftStats stats;
+    for (const auto& [w, h] : {std::pair{17, 3}, std::pair{33, 20}, std::pair{100, 37},
+                               std::pair{64, 64}, std::pair{4096, 1}, std::pair{300, 200}}) {
+        const View view = camera_view(scene::PinholeCamera(scene::Viewpoint{}, w, h), 0.1, 100.0);
+        expect_same_as_reference(items, view, std::to_string(w) + "x" + std::to_string(h));
+        SoftRenderer renderer;
+        ItemBuffer out;
+        renderer.render(items, view, out);
+        const SoftStats& last = renderer.last_stats();
+        EXPECT_EQ(last.triangles, items.size());
+        EXPECT_GT(last.clipped, 0u) << "the floor crosses the near plane";
+        stats.hidden += last.hidden;
+        stats.hidden_blocks += last.hidden_blocks;
+    }
+    EXPECT_GT(stats.hidden, 500u);
+    EXPECT_GT(stats.hidden_blocks, 0u);
+}
+
 TEST(SoftRenderer, TheResultDoesNotDependOnDrawingOrder) {
     TestRng rng(41);
     for (const auto& [name, s] : test_scenes(true)) {

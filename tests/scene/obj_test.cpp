@@ -200,6 +200,8 @@ TEST(ObjErrors, UnreadableFile) {
         {
             constexpr ::uid_t kNobody = 65534;
             if (::setgid(kNobody) != 0 || ::setuid(kNobody) != 0) std::_Exit(3);
+            // The folder must be open to us, or the error would be about it.
+            if (::access(dir.path().c_str(), X_OK) != 0) std::_Exit(4);
             load_and_check();
             std::_Exit(::testing::Test::HasFailure() ? 1 : 0);
         },
