@@ -11,6 +11,7 @@
 
 #include "app/cli.h"
 #include "raster/renderer.h"
+#include "raster/soft_renderer.h"
 #include "raster/view.h"
 #include "scene/camera.h"
 #include "scene/error.h"
@@ -161,6 +162,13 @@ int run_render(const RenderOptions& o, CLI::App& command) {
         if (use_raster) {
             std::printf("raster: %s, %d x %d in %.3f s\n", renderer->name().data(), width, height,
                         seconds(trace_start, trace_end));
+            if (const auto* soft = dynamic_cast<const raster::SoftRenderer*>(renderer.get())) {
+                const raster::SoftStats& st = soft->last_stats();
+                std::printf(
+                    "  triangles: %zu, one-pixel %zu, set up %zu, clipped %zu, hidden before "
+                    "set-up %zu, hidden blocks %zu\n",
+                    st.triangles, st.one_pixel, st.set_up, st.clipped, st.hidden, st.hidden_blocks);
+            }
         } else {
             std::uint64_t tests = 0;
             for (std::uint32_t t : primary.tests) tests += t;
