@@ -227,14 +227,21 @@ TEST_F(Cli, RasterRenderingMatchesRayCastingAlmostEverywhere) {
               0);
     for (const char* backend : {"soft", "osmesa"}) {
         const std::string ids = dir_ / (std::string(backend) + ".ids");
-        const RunResult r = run({"render", scene_, "--views", views_, "--view", "2", "--size",
-                                 "64x48", "--accel", "raster", "--backend", backend, "-o",
-                                 dir_ / (std::string(backend) + ".png"), "--ids-out", ids});
+        const RunResult r =
+            run({"render", scene_, "--views", views_, "--view", "2", "--size", "64x48", "--accel",
+                 "raster", "--backend", backend, "-o", dir_ / (std::string(backend) + ".png"),
+                 "--ids-out", ids, "--info"});
         if (std::string(backend) == "osmesa" && r.exit_code == 1 &&
             r.err.find("no OSMesa backend") != std::string::npos) {
             continue;  // a build without libosmesa6-dev says so clearly; nothing more to check
         }
         ASSERT_EQ(r.exit_code, 0) << r.err;
+        EXPECT_NE(r.out.find(std::string("raster: ") + backend + ", 64 x 48"), std::string::npos)
+            << r.out;
+        // Only our rasteriser reports what it did with the triangles.
+        EXPECT_EQ(r.out.find("hidden before set-up") != std::string::npos,
+                  std::string(backend) == "soft")
+            << r.out;
         const std::string a = slurp(ids), b = slurp(bvh_ids);
         ASSERT_EQ(a.size(), b.size());
         std::size_t differ = 0;
