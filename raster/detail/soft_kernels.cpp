@@ -23,6 +23,10 @@ namespace rc5d::raster::detail {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
+// Fast-route triangles whose snapped corners span at most this many
+// subpixel units (64 pixels) each way are set up in the front end.
+constexpr std::int32_t kSmallExtent = 1 << 14;
+
 // Boxes larger than this many pixels are drawn block by block.
 constexpr int kBlockedArea = 2 * Framebuffer::kBlock * Framebuffer::kBlock;
 
@@ -222,10 +226,60 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
             }
         }
         if (hn::AllFalse(df, live)) continue;
+        auto live_i = hn::RebindMask(di, live);
+        const auto clip_i = hn::RebindMask(di, clip);
+
+        // Set-up, here in SIMD, of the small fast-route triangles: a box
+        // within kSmallExtent subpixel units each way keeps every product
+        // of setup_triangle's edge arithmetic below 2^30, so int32 does it.
+        // Same orientation, box and edge functions, bit for bit.
+        const VI small_limit = hn::Set(di, kSmallExtent + 1);
+        auto small = hn::AndNot(
+            clip_i, hn::And(live_i, hn::And(hn::Gt(small_limit, hn::Sub(max_x, min_x)),
+                                            hn::Gt(small_limit, hn::Sub(max_y, min_y)))));
+        VI edge_f[3], edge_sx[3], edge_sy[3];
+        if (!hn::AllFalse(di, small)) {
+            const VI area = hn::Sub(
+                hn::Mul(hn::Sub(snapped_x[1], snapped_x[0]), hn::Sub(snapped_y[2], snapped_y[0])),
+                hn::Mul(hn::Sub(snapped_x[2], snapped_x[0]), hn::Sub(snapped_y[1], snapped_y[0])));
+            // Zero area draws nothing (setup_triangle's answer).
+            const auto flat = hn::And(small, hn::Eq(area, zero_i));
+            live_i = hn::AndNot(flat, live_i);
+            live = hn::RebindMask(df, live_i);
+            small = hn::AndNot(flat, small);
+            const auto flip = hn::And(small, hn::Lt(area, zero_i));
+            const auto flip_f = hn::RebindMask(df, flip);
+            const VI x1 = snapped_x[1], y1 = snapped_y[1];
+            const VF d1 = snapped_d[1];
+            snapped_x[1] = hn::IfThenElse(flip, snapped_x[2], x1);
+            snapped_x[2] = hn::IfThenElse(flip, x1, snapped_x[2]);
+            snapped_y[1] = hn::IfThenElse(flip, snapped_y[2], y1);
+            snapped_y[2] = hn::IfThenElse(flip, y1, snapped_y[2]);
+            snapped_d[1] = hn::IfThenElse(flip_f, snapped_d[2], d1);
+            snapped_d[2] = hn::IfThenElse(flip_f, d1, snapped_d[2]);
+            const VI box_x = hn::ShiftLeft<kSubpixelBits>(i0);
+            const VI box_y = hn::ShiftLeft<kSubpixelBits>(j0);
+            for (int k = 0; k < 3; ++k) {
+                const int b = k == 2 ? 0 : k + 1;
+                const VI dx = hn::Sub(snapped_x[b], snapped_x[k]);
+                const VI dy = hn::Sub(snapped_y[b], snapped_y[k]);
+                const auto top_left =
+                    hn::Or(hn::And(hn::Eq(dy, zero_i), hn::Gt(dx, zero_i)), hn::Lt(dy, zero_i));
+                // E at the box origin, 256 times F's real-valued form.
+                const VI e = hn::Sub(hn::Mul(dx, hn::Sub(box_y, snapped_y[k])),
+                                     hn::Mul(dy, hn::Sub(box_x, snapped_x[k])));
+                edge_f[k] = hn::IfThenElse(
+                    top_left, hn::ShiftRight<kSubpixelBits>(e),
+                    hn::Sub(hn::ShiftRight<kSubpixelBits>(hn::Add(e, round_up)), one_i));
+                edge_sx[k] = hn::Neg(dy);
+                edge_sy[k] = dx;
+            }
+        }
+        if (hn::AllFalse(di, live_i)) continue;
+
         // The live lanes, compressed in registers and stored as whole vectors
         // (the arrays have room): a compressing store to memory is slow on
         // some CPUs (AMD Zen 4).
-        const auto live_i = hn::RebindMask(di, live);
         const std::size_t slot = live_count;
         const auto put_i = [&](VI v, std::vector<std::int32_t>& to) {
             hn::StoreU(hn::Compress(v, live_i), di, to.data() + slot);
@@ -239,11 +293,23 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
             put_i(snapped_y[c], out.y[c]);
             put_f(snapped_d[c], out.d[c]);
         }
-        const auto clip_i = hn::RebindMask(di, clip);
         const VF nearest = hn::Max(hn::Max(snapped_d[0], snapped_d[1]), snapped_d[2]);
         put_f(hn::IfThenElse(clip, two, nearest), out.nearest);
         put_i(hn::VecFromMask(di, hn::Or(clip_i, hn::Gt(box_area, blocked_area))), out.large);
-        put_i(hn::VecFromMask(di, clip_i), out.clip);
+        put_i(hn::IfThenElse(clip_i, hn::Set(di, kClipped),
+                             hn::IfThenElseZero(small, hn::Set(di, kSmall))),
+              out.route);
+        if (!hn::AllFalse(di, hn::And(small, live_i))) {
+            put_i(i0, out.i0);
+            put_i(i1, out.i1);
+            put_i(j0, out.j0);
+            put_i(j1, out.j1);
+            for (int k = 0; k < 3; ++k) {
+                put_i(edge_f[k], out.f[k]);
+                put_i(edge_sx[k], out.step_x[k]);
+                put_i(edge_sy[k], out.step_y[k]);
+            }
+        }
         live_count += hn::CountTrue(di, live_i);
     }
     out.live_count = live_count;
@@ -548,7 +614,7 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
         const auto n = std::size_t(slot);
         const auto k = std::size_t(scratch.index[n]);
         const auto id = static_cast<std::int32_t>(items.ids()[k]);
-        if (scratch.clip[n] == 0) {
+        if (scratch.route[n] != kClipped) {
             const SnappedVertex snapped[3] = {{scratch.x[0][n], scratch.y[0][n], scratch.d[0][n]},
                                               {scratch.x[1][n], scratch.y[1][n], scratch.d[1][n]},
                                               {scratch.x[2][n], scratch.y[2][n], scratch.d[2][n]}};
@@ -557,7 +623,23 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
                 continue;
             }
             TriangleSetup setup;
-            if (setup_triangle(snapped, vc.width, vc.height, id, setup)) draw(setup);
+            if (scratch.route[n] == kSmall) {
+                setup.i0 = scratch.i0[n];
+                setup.i1 = scratch.i1[n];
+                setup.j0 = scratch.j0[n];
+                setup.j1 = scratch.j1[n];
+                for (int e = 0; e < 3; ++e) {
+                    setup.f[e] = scratch.f[e][n];
+                    setup.step_x[e] = scratch.step_x[e][n];
+                    setup.step_y[e] = scratch.step_y[e][n];
+                }
+                setup.fits_int32 = true;
+                setup_depth(snapped, setup);
+                setup.id = id;
+                draw(setup);
+            } else if (setup_triangle(snapped, vc.width, vc.height, id, setup)) {
+                draw(setup);
+            }
         } else {
             ClipVertex corners[3];
             for (int c = 0; c < 3; ++c) {

@@ -11,15 +11,24 @@
 
 namespace rc5d::raster::detail {
 
+// How a live triangle goes on: set up from its snapped corners, already set
+// up by the front end (small ones), or clipped first.
+enum SlotRoute : std::int32_t { kSetUp = 0, kSmall = 1, kClipped = 2 };
+
 // The front end's output: the triangles that go on (live), compacted, slot
 // n for the n-th in set order. Culled triangles cost no stores, which
 // matters when a view sees few of many triangles.
 struct FrontEndScratch {
     std::vector<std::int32_t> index;  // slot -> index into the ItemSet
-    // Snapped corners and depths (fast route; ignored for clip).
+    // Snapped corners and depths (fast route; ignored for clip), in
+    // positive-area order for small ones.
     std::vector<std::int32_t> x[3], y[3];
     std::vector<float> d[3];
-    std::vector<std::int32_t> clip;  // nonzero: clip route
+    std::vector<std::int32_t> route;  // SlotRoute
+    // For kSmall: the pixel box and the edge functions, as setup_triangle
+    // would find them (it is not called for these).
+    std::vector<std::int32_t> i0, i1, j0, j1;
+    std::vector<std::int32_t> f[3], step_x[3], step_y[3];
     // Reversed depth of the nearest corner (2 for triangles to clip, which
     // reach the near plane), and whether the box is large: large ones are
     // drawn first, nearest first, so that they hide what lies behind them
@@ -41,7 +50,13 @@ struct FrontEndScratch {
             y[c].resize(room);
             d[c].resize(room);
         }
-        clip.resize(room);
+        route.resize(room);
+        for (auto* v : {&i0, &i1, &j0, &j1}) v->resize(room);
+        for (int k = 0; k < 3; ++k) {
+            f[k].resize(room);
+            step_x[k].resize(room);
+            step_y[k].resize(room);
+        }
         nearest.resize(room);
         large.resize(room);
     }
