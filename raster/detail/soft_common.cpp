@@ -131,6 +131,7 @@ void Framebuffer::reset(int w, int h) {
     std::memset(depth_bits.data(), 0x80, pixels * sizeof(std::int32_t));
     blocks_x = (w + kBlock - 1) / kBlock;
     coarse.assign(std::size_t(blocks_x) * std::size_t((h + kBlock - 1) / kBlock), -1.0f);
+    coarse_max = -1.0f;
     ids.assign(pixels, kNoItem);
 }
 

@@ -226,6 +226,7 @@ struct Framebuffer {
     static constexpr int kBlock = 16;
     int blocks_x = 0;
     std::vector<float> coarse;
+    float coarse_max = -1.0f;  // the largest of them, for a quick "none"
 
     // Vector loads and stores of a row's last pixels may reach this far past
     // the last pixel.

@@ -535,6 +535,7 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
             } else {
                 coarse = std::max(coarse, block_min_depth(fb, bx, by));
             }
+            fb.coarse_max = std::max(fb.coarse_max, coarse);
         }
     }
 }
@@ -543,6 +544,7 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
 // everywhere than its nearest corner: then none of its pixels can win (they
 // keep to the corners' depth range) and it needs no set-up.
 bool hidden_by_coarse(const Framebuffer& fb, const SnappedVertex (&v)[3], float nearest) {
+    if (!(nearest < fb.coarse_max)) return false;  // no block can be nearer
     constexpr int kB = Framebuffer::kBlock;
     const std::int32_t min_x = std::min({v[0].x, v[1].x, v[2].x});
     const std::int32_t max_x = std::max({v[0].x, v[1].x, v[2].x});
