@@ -35,13 +35,21 @@ inline int clip_polygon(const ViewConstants& vc, const ClipVertex (&corners)[3],
                 return vc.guard_y * c.w - c.y;
         }
     };
+    float dist[kMaxClipVertices];
     for (int plane = 0; plane < 5 && count >= 3; ++plane) {
+        bool all_inside = true;
+        for (int k = 0; k < count; ++k) {
+            dist[k] = distance(plane, polygon[k]);
+            all_inside = all_inside && dist[k] >= 0.0f;
+        }
+        if (all_inside) continue;  // the pass would copy the polygon as it is
         int out = 0;
         for (int k = 0; k < count; ++k) {
+            const int k1 = k + 1 == count ? 0 : k + 1;
             const ClipVertex& a = polygon[k];
-            const ClipVertex& b = polygon[(k + 1) % count];
-            const float da = distance(plane, a);
-            const float db = distance(plane, b);
+            const ClipVertex& b = polygon[k1];
+            const float da = dist[k];
+            const float db = dist[k1];
             if (da >= 0.0f) next[out++] = a;
             if ((da >= 0.0f) != (db >= 0.0f)) {
                 // From the inside end, so that the two triangles sharing
