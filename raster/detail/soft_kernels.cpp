@@ -554,7 +554,8 @@ bool hidden_by_coarse(const Framebuffer& fb, const SnappedVertex (&v)[3], float 
     const int i1 = std::min(fb.width - 1, max_x >> kSubpixelBits);
     const int j0 = std::max(0, (min_y + kSubpixelScale - 1) >> kSubpixelBits);
     const int j1 = std::min(fb.height - 1, max_y >> kSubpixelBits);
-    if (i0 > i1 || j0 > j1) return true;  // no pixel centre: set-up rejects it too
+    // The front end passes no empty box on; were one to come, set-up decides.
+    if (i0 > i1 || j0 > j1) return false;
     for (int by = j0 / kB; by <= j1 / kB; ++by) {
         for (int bx = i0 / kB; bx <= i1 / kB; ++bx) {
             if (!(nearest <
