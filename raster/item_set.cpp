@@ -1,6 +1,7 @@
 #include "raster/item_set.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "scene/check.h"
 
@@ -31,6 +32,27 @@ void ItemSet::build(const scene::Scene& scene) {
             for (int axis = 0; axis < 3; ++axis) {
                 coords_[std::size_t(corner * 3 + axis)][k] = v[std::size_t(corner)][axis];
             }
+        }
+    }
+    const std::size_t batches = batch_count();
+    const std::size_t padded_batches = (batches + kPadding - 1) / kPadding * kPadding;
+    for (int axis = 0; axis < 3; ++axis) {
+        std::vector<float>& lo = box_lo_[std::size_t(axis)];
+        std::vector<float>& hi = box_hi_[std::size_t(axis)];
+        lo.assign(padded_batches, 0.0f);
+        hi.assign(padded_batches, 0.0f);
+        for (std::size_t b = 0; b < batches; ++b) {
+            float low = INFINITY, high = -INFINITY;
+            for (std::size_t k = b * kBatch; k < std::min(ids_.size(), b * kBatch + kBatch); ++k) {
+                for (int corner = 0; corner < 3; ++corner) {
+                    const float c = coords_[std::size_t(corner * 3 + axis)][k];
+                    low = std::min(low, c);
+                    high = std::max(high, c);
+                }
+            }
+            lo[b] = low;
+            hi[b] = high;
+            max_magnitude_ = std::max({max_magnitude_, std::abs(low), std::abs(high)});
         }
     }
 }

@@ -1,8 +1,10 @@
 // The triangles one render draws, laid out for the renderers: ids in
 // ascending order (so that "on equal depth the smaller id wins" is also "the
 // earlier one wins"), and their corners as structure-of-arrays floats, padded
-// for the widest vector. Degenerate triangles are left out: nothing reports
-// them. Build once per candidate set, render it from many views.
+// for the widest vector, with a bounding box per batch of kBatch consecutive
+// triangles (SoftRenderer drops a batch whose box a view cannot see).
+// Degenerate triangles are left out: nothing reports them. Build once per
+// candidate set, render it from many views.
 #pragma once
 
 #include <array>
@@ -18,6 +20,8 @@ class ItemSet {
 public:
     // Lanes the corner arrays are padded to (AVX-512 floats).
     static constexpr std::size_t kPadding = 16;
+    // Triangles per bounding box: batch b holds triangles kBatch b onwards.
+    static constexpr std::size_t kBatch = kPadding;
 
     ItemSet() = default;
     // `ids` in any order, duplicates allowed; every id must be a triangle of
@@ -35,11 +39,26 @@ public:
         return coords_[std::size_t(corner * 3 + axis)].data();
     }
 
+    [[nodiscard]] std::size_t batch_count() const { return (ids_.size() + kBatch - 1) / kBatch; }
+    // The batches' boxes along `axis`: least and greatest corner coordinate,
+    // batch_count() valid entries then zeros up to a multiple of kPadding.
+    [[nodiscard]] const float* batch_lo(int axis) const {
+        return box_lo_[std::size_t(axis)].data();
+    }
+    [[nodiscard]] const float* batch_hi(int axis) const {
+        return box_hi_[std::size_t(axis)].data();
+    }
+    // The largest magnitude of any corner coordinate (0 for an empty set):
+    // what bounds the rounding of the set's clip coordinates.
+    [[nodiscard]] float max_magnitude() const { return max_magnitude_; }
+
 private:
     void build(const scene::Scene& scene);
 
     std::vector<std::uint32_t> ids_;
     std::array<std::vector<float>, 9> coords_;
+    std::array<std::vector<float>, 3> box_lo_, box_hi_;
+    float max_magnitude_ = 0.0f;
 };
 
 }  // namespace rc5d::raster

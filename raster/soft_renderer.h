@@ -28,12 +28,13 @@ namespace rc5d::raster {
 // What the last render did with its triangles, for measurements and tests.
 // Counted by the SIMD path; the scalar reference path sets only `triangles`.
 struct SoftStats {
-    std::size_t triangles = 0;      // in the set
-    std::size_t one_pixel = 0;      // drawn by the front end's one-pixel path
-    std::size_t set_up = 0;         // set up and rasterised (clipped pieces counted once each)
-    std::size_t clipped = 0;        // sent through clipping (near plane, guard band)
-    std::size_t hidden = 0;         // dropped before set-up: behind the coarse depth
-    std::size_t hidden_blocks = 0;  // blocks of large triangles skipped on coarse depth
+    std::size_t triangles = 0;       // in the set
+    std::size_t culled_batches = 0;  // ItemSet batches dropped on their box
+    std::size_t one_pixel = 0;       // drawn by the front end's one-pixel path
+    std::size_t set_up = 0;          // set up and rasterised (clipped pieces counted once each)
+    std::size_t clipped = 0;         // sent through clipping (near plane, guard band)
+    std::size_t hidden = 0;          // dropped before set-up: behind the coarse depth
+    std::size_t hidden_blocks = 0;   // blocks of large triangles skipped on coarse depth
 };
 
 struct SoftConfig {

@@ -104,6 +104,65 @@ void draw_single_pixels(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI
     }
 }
 
+// The six planes of the view volume as tests on a box: plane k is
+// a_k . P + c_k, a sum of two rows of the clip transform (x + w >= 0 is the
+// left plane, w - e >= 0 the near one, e >= 0 the far one), and a box all of
+// whose points give less than -margin lies wholly outside it. Every corner
+// in it is then outside in the front end's float arithmetic too: margin,
+// 2^-18 of the largest sum of term magnitudes any corner of the set can
+// have, is far above the rounding of both computations (below 16 float
+// ulps of that sum).
+struct BatchPlanes {
+    VF a[6][3], c[6];
+    VF neg_margin;
+
+    BatchPlanes(const ViewConstants& vc, float max_magnitude) {
+        const DF df;
+        // (row, sign of the row, other row, its sign): x, y, e, w are 0..3.
+        constexpr int kPlanes[6][4] = {{0, 1, 3, 1},  {3, 1, 0, -1}, {1, 1, 3, 1},
+                                       {3, 1, 1, -1}, {3, 1, 2, -1}, {2, 1, 2, 0}};
+        double terms = 0.0;
+        for (int col = 0; col < 4; ++col) {
+            double largest = 0.0;
+            for (int r = 0; r < 4; ++r) largest = std::max(largest, std::abs(double(vc.m[r][col])));
+            terms += 2.0 * largest * (col < 3 ? double(max_magnitude) : 1.0);
+        }
+        neg_margin = hn::Set(df, -static_cast<float>(terms * 0x1p-18));
+        for (int k = 0; k < 6; ++k) {
+            const auto& p = kPlanes[k];
+            for (int col = 0; col < 4; ++col) {
+                const float v = static_cast<float>(p[1] * double(vc.m[p[0]][col]) +
+                                                   p[3] * double(vc.m[p[2]][col]));
+                if (col < 3) {
+                    a[k][col] = hn::Set(df, v);
+                } else {
+                    c[k] = hn::Set(df, v);
+                }
+            }
+        }
+    }
+
+    // Lanes for the batches from `group` on whose box is outside a plane.
+    [[nodiscard]] auto outside(const ItemSet& items, std::size_t group) const {
+        const DF df;
+        VF lo[3], hi[3];
+        for (int axis = 0; axis < 3; ++axis) {
+            lo[axis] = hn::LoadU(df, items.batch_lo(axis) + group);
+            hi[axis] = hn::LoadU(df, items.batch_hi(axis) + group);
+        }
+        auto out = hn::FirstN(df, 0);
+        for (int k = 0; k < 6; ++k) {
+            VF most = c[k];
+            for (int axis = 0; axis < 3; ++axis) {
+                most = hn::Add(
+                    most, hn::Max(hn::Mul(a[k][axis], lo[axis]), hn::Mul(a[k][axis], hi[axis])));
+            }
+            out = hn::Or(out, hn::Lt(most, neg_margin));
+        }
+        return out;
+    }
+};
+
 // Front end: clip coordinates, route, and (for the fast route) projected and
 // snapped corners, for every triangle of the set. With `fb`, the one-pixel
 // triangles are drawn here and then, and not passed on.
@@ -134,7 +193,8 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
     const VF two = hn::Set(df, 2.0f);
     std::size_t live_count = 0;
 
-    for (std::size_t base = 0; base < n; base += lanes) {
+    // The triangles of one vector, from `base` on.
+    const auto lanes_from = [&](std::size_t base) {
         VI min_x = hn::Set(di, std::numeric_limits<std::int32_t>::max()), max_x = hn::Neg(min_x);
         VI min_y = min_x, max_y = max_x;
         auto all_left = hn::FirstN(df, n - base), all_right = all_left, all_bottom = all_left,
@@ -177,7 +237,7 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
                                    hn::Or(hn::Or(all_near, all_far), not_finite));
         // Views often see few of the triangles, and neighbours in a set tend
         // to be culled together.
-        if (hn::AllTrue(df, hn::Or(culled, hn::Not(valid)))) continue;
+        if (hn::AllTrue(df, hn::Or(culled, hn::Not(valid)))) return;
 
         // Projection for the fast route (other lanes are ignored).
         VI snapped_x[3], snapped_y[3];
@@ -225,7 +285,7 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
                 live = hn::AndNot(drawn, live);
             }
         }
-        if (hn::AllFalse(df, live)) continue;
+        if (hn::AllFalse(df, live)) return;
         auto live_i = hn::RebindMask(di, live);
         const auto clip_i = hn::RebindMask(di, clip);
 
@@ -275,7 +335,7 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
                 edge_sy[k] = dx;
             }
         }
-        if (hn::AllFalse(di, live_i)) continue;
+        if (hn::AllFalse(di, live_i)) return;
 
         // The live lanes, compressed in registers and stored as whole vectors
         // (the arrays have room): a compressing store to memory is slow on
@@ -311,6 +371,24 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
             }
         }
         live_count += hn::CountTrue(di, live_i);
+    };
+
+    // Batches whose box lies outside one of the view's planes hold only
+    // triangles that the front end would cull: they are skipped, many at a
+    // time, before any of their corners is read.
+    const BatchPlanes planes(vc, items.max_magnitude());
+    const std::size_t batches = items.batch_count();
+    for (std::size_t group = 0; group < batches; group += lanes) {
+        const auto seen = hn::AndNot(planes.outside(items, group), hn::FirstN(df, batches - group));
+        out.stats.culled_batches += std::min(lanes, batches - group) - hn::CountTrue(df, seen);
+        std::uint64_t bits = 0;
+        hn::StoreMaskBits(df, seen, reinterpret_cast<std::uint8_t*>(&bits));
+        for (; bits != 0; bits &= bits - 1) {
+            const std::size_t first =
+                (group + std::size_t(std::countr_zero(bits))) * ItemSet::kBatch;
+            const std::size_t last = std::min(n, first + ItemSet::kBatch);
+            for (std::size_t base = first; base < last; base += lanes) lanes_from(base);
+        }
     }
     out.live_count = live_count;
 }

@@ -484,6 +484,101 @@ TEST(SoftRenderer, CoarseDepthSkipsOnlyWhatIsHidden) {
     EXPECT_GT(stats.hidden_blocks, 0u);
 }
 
+TEST(ItemSet, BatchBoxesBoundTheirTrianglesExactly) {
+    TestRng rng(47);
+    const scene::Scene s = layered_scene(rng);
+    std::vector<std::uint32_t> some;
+    for (std::uint32_t id = 0; id < s.triangle_count(); id += 3) some.push_back(id);
+    const ItemSet items(s, some);
+    ASSERT_EQ(items.batch_count(), (items.size() + ItemSet::kBatch - 1) / ItemSet::kBatch);
+    float magnitude = 0.0f;
+    for (std::size_t b = 0; b < items.batch_count(); ++b) {
+        for (int axis = 0; axis < 3; ++axis) {
+            float lo = INFINITY, hi = -INFINITY;
+            for (std::size_t k = b * ItemSet::kBatch;
+                 k < std::min(items.size(), (b + 1) * ItemSet::kBatch); ++k) {
+                for (const auto& corner : s.vertices(items.ids()[k])) {
+                    lo = std::min(lo, corner[axis]);
+                    hi = std::max(hi, corner[axis]);
+                    magnitude = std::max(magnitude, std::abs(corner[axis]));
+                }
+            }
+            EXPECT_EQ(items.batch_lo(axis)[b], lo) << "batch " << b << " axis " << axis;
+            EXPECT_EQ(items.batch_hi(axis)[b], hi) << "batch " << b << " axis " << axis;
+        }
+    }
+    EXPECT_EQ(items.max_magnitude(), magnitude);
+    EXPECT_EQ(ItemSet().batch_count(), 0u);
+}
+
+// A lattice of small triangles reaching past every side of the view volume,
+// behind the eye and beyond the far plane: batches wholly outside are
+// skipped, and those that straddle a plane are drawn as if none were.
+TEST(SoftRenderer, BatchesOutsideTheViewAreSkippedWithoutChangingAPixel) {
+    std::vector<glm::vec3> positions;
+    std::vector<scene::Triangle> triangles;
+    TestRng rng(53);
+    // Rows along x (batches that may lie above, below, behind or beyond the
+    // view) and then columns along z (batches that may lie left, right,
+    // above or below it).
+    for (const bool rows : {true, false}) {
+        for (int a = 0; a < 17; ++a) {
+            for (int b = 0; b < 17; ++b) {
+                for (int c = 0; c < 17; ++c) {
+                    const int x = rows ? c : a, y = b, z = rows ? a : c;
+                    const glm::vec3 p(float(5 * x - 40) + float(rng.uniform(-1, 1)),
+                                      float(5 * y - 40) + float(rng.uniform(-1, 1)),
+                                      float(4 - 4 * z));
+                    const auto i = std::uint32_t(positions.size());
+                    positions.insert(positions.end(), {p, p + glm::vec3(1.5f, 0.2f, 0.3f),
+                                                       p + glm::vec3(0.1f, 1.5f, -0.3f)});
+                    triangles.push_back({i, i + 1, i + 2});
+                }
+            }
+        }
+    }
+    const scene::Scene s(std::move(positions), std::move(triangles), "lattice");
+    const ItemSet items(s);
+    std::size_t culled = 0;
+    for (const double fovy : {30.0, 60.0, 100.0}) {
+        scene::Viewpoint vp;
+        vp.fovy_degrees = fovy;
+        for (const auto& [w, h] : {std::pair{32, 32}, std::pair{64, 20}, std::pair{37, 101}}) {
+            // Far plane at 30: the lattice reaches twice as deep.
+            const View view = camera_view(scene::PinholeCamera(vp, w, h), 0.5, 30.0);
+            expect_same_as_reference(items, view, "fovy " + std::to_string(fovy));
+            SoftRenderer renderer;
+            ItemBuffer out;
+            renderer.render(items, view, out);
+            // The batches whose box is clearly outside one plane (by 1e-4
+            // of the coordinates, in double): each must be skipped.
+            std::size_t outside = 0;
+            for (std::size_t b = 0; b < items.batch_count(); ++b) {
+                std::array<bool, 6> all{true, true, true, true, true, true};
+                for (int corner = 0; corner < 8; ++corner) {
+                    glm::dvec4 p(1.0);
+                    for (int axis = 0; axis < 3; ++axis) {
+                        p[axis] = (corner >> axis & 1) != 0 ? items.batch_hi(axis)[b]
+                                                            : items.batch_lo(axis)[b];
+                    }
+                    const glm::dvec4 c = view.world_to_clip * p;
+                    const double tol =
+                        1e-4 * (std::abs(c.x) + std::abs(c.y) + std::abs(c.z) + std::abs(c.w));
+                    const double beyond[6] = {-c.x - c.w, c.x - c.w,  -c.y - c.w,
+                                              c.y - c.w,  -c.z - c.w, c.z - c.w};
+                    for (int k = 0; k < 6; ++k) all[std::size_t(k)] &= beyond[k] > tol;
+                }
+                outside += std::find(all.begin(), all.end(), true) != all.end() ? 1 : 0;
+            }
+            const SoftStats& stats = renderer.last_stats();
+            EXPECT_GE(stats.culled_batches, outside);
+            EXPECT_LT(stats.culled_batches, items.batch_count());
+            culled += stats.culled_batches;
+        }
+    }
+    EXPECT_GT(culled, items.batch_count()) << "about half the lattice is outside every view";
+}
+
 TEST(SoftRenderer, TheResultDoesNotDependOnDrawingOrder) {
     TestRng rng(41);
     for (const auto& [name, s] : test_scenes(true)) {
