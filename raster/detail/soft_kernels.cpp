@@ -337,15 +337,21 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
         }
         if (hn::AllFalse(di, live_i)) return;
 
-        // The live lanes, compressed in registers and stored as whole vectors
-        // (the arrays have room): a compressing store to memory is slow on
-        // some CPUs (AMD Zen 4).
+        // The live lanes, moved to the front in registers and stored as whole
+        // vectors (the arrays have room): a compressing store to memory is
+        // slow on some CPUs (AMD Zen 4), and Compress itself is slow where it
+        // is emulated (AVX2 builds a table each time), so it finds the
+        // permutation once and a lane shuffle applies it.
         const std::size_t slot = live_count;
+        const std::size_t count = hn::CountTrue(di, live_i);
+        const VI order = hn::IfThenElseZero(hn::FirstN(di, count), hn::Compress(iota, live_i));
+        const auto take_i = hn::IndicesFromVec(di, order);
+        const auto take_f = hn::IndicesFromVec(df, order);
         const auto put_i = [&](VI v, std::vector<std::int32_t>& to) {
-            hn::StoreU(hn::Compress(v, live_i), di, to.data() + slot);
+            hn::StoreU(hn::TableLookupLanes(v, take_i), di, to.data() + slot);
         };
         const auto put_f = [&](VF v, std::vector<float>& to) {
-            hn::StoreU(hn::Compress(v, live), df, to.data() + slot);
+            hn::StoreU(hn::TableLookupLanes(v, take_f), df, to.data() + slot);
         };
         put_i(hn::Add(hn::Set(di, std::int32_t(base)), iota), out.index);
         for (int c = 0; c < 3; ++c) {
@@ -370,7 +376,7 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
                 put_i(edge_sy[k], out.step_y[k]);
             }
         }
-        live_count += hn::CountTrue(di, live_i);
+        live_count += count;
     };
 
     // Batches whose box lies outside one of the view's planes hold only
