@@ -484,6 +484,77 @@ void rasterize_rows(const TriangleSetup& t, Framebuffer& fb) {
     }
 }
 
+// Covers columns x0..x1 of rows y0..y1, all in one block and in the
+// triangle's box, with edge k's function at (x0, y0) in base[k] (exact in 32
+// bits within the block); only the edges in `active` are tested. The same
+// pixels and bits as draw_span on each row, with what a row shares (column
+// offsets, edge values, the depth plane's column part) formed once and the
+// edges stepped a row at a time (wrapping, as draw_span's do). Returns the
+// least depth bits of the pixels covered by the loops afterwards (negative
+// while one of them is empty).
+std::int32_t draw_block(const TriangleSetup& t, const SpanConstants& c, int x0, int x1, int y0,
+                        int y1, const std::int64_t (&base)[3], int active, Framebuffer& fb) {
+    const DF df;
+    const DI di;
+    constexpr int kB = Framebuffer::kBlock;
+    const int vectors = (x1 - x0 + c.lanes) / c.lanes;
+    VI edge[3][kB];
+    VF column_depth[kB];
+    decltype(hn::FirstN(di, 0)) columns[kB];
+    const VI end = hn::Set(di, x1 - x0);
+    for (int v = 0; v < vectors; ++v) {
+        const VI offset = hn::Add(hn::Set(di, v * c.lanes), c.iota);
+        columns[v] = hn::Not(hn::Gt(offset, end));
+        const VI di_v = hn::Add(offset, hn::Set(di, x0 - t.i0));
+        column_depth[v] = hn::Add(c.d_origin, hn::Mul(c.d_dx, hn::ConvertTo(df, di_v)));
+        for (int k = 0; k < 3; ++k) {
+            edge[k][v] = hn::Add(hn::Set(di, static_cast<std::int32_t>(base[k])),
+                                 hn::Mul(offset, c.step_x[k]));
+        }
+    }
+    VI step_y[3];
+    for (int k = 0; k < 3; ++k) step_y[k] = hn::Set(di, static_cast<std::int32_t>(t.step_y[k]));
+    const VI none = hn::Set(di, std::numeric_limits<std::int32_t>::max());
+    VI low = none;
+    for (int j = y0; j <= y1; ++j) {
+        const VF dy = hn::Set(df, t.d_dy * float(j - t.j0));
+        const std::size_t row = std::size_t(j) * std::size_t(fb.width) + std::size_t(x0);
+        for (int v = 0; v < vectors; ++v) {
+            std::int32_t* depth = fb.depth_bits.data() + row + std::size_t(v * c.lanes);
+            std::int32_t* owner = fb.id_data() + row + std::size_t(v * c.lanes);
+            const VI old_d = hn::LoadU(di, depth);
+            auto inside = columns[v];
+            if (active != 0) {
+                VI any_negative = c.zero;
+                for (int k = 0; k < 3; ++k) {
+                    if (active & (1 << k)) any_negative = hn::Or(any_negative, edge[k][v]);
+                    edge[k][v] = hn::Add(edge[k][v], step_y[k]);
+                }
+                inside = hn::AndNot(hn::Lt(any_negative, c.zero), inside);
+            }
+            if (hn::AllFalse(di, inside)) {
+                low = hn::Min(low, hn::IfThenElse(columns[v], old_d, none));
+                continue;
+            }
+            VF d = hn::Add(column_depth[v], dy);
+            d = hn::IfThenElse(hn::Gt(d, c.d_min), d, c.d_min);
+            d = hn::IfThenElse(hn::Lt(d, c.d_max), d, c.d_max);
+            const auto ok = hn::And(inside, hn::RebindMask(di, hn::Ge(d, c.zero_f)));
+            d = hn::Add(hn::IfThenElse(hn::Lt(d, c.one_f), d, c.one_f), c.zero_f);
+            const VI d_bits = hn::BitCast(di, d);
+            const VI old_owner = hn::LoadU(di, owner);
+            const auto nearer = hn::Or(hn::Gt(d_bits, old_d),
+                                       hn::And(hn::Eq(d_bits, old_d), hn::Lt(c.id, old_owner)));
+            const auto win = hn::And(ok, nearer);
+            hn::BlendedStore(d_bits, win, di, depth);
+            hn::BlendedStore(c.id, win, di, owner);
+            low =
+                hn::Min(low, hn::IfThenElse(columns[v], hn::IfThenElse(win, d_bits, old_d), none));
+        }
+    }
+    return hn::GetLane(hn::MinOfLanes(di, low));
+}
+
 std::int64_t floor_div(std::int64_t a, std::int64_t b) {  // b > 0
     return a >= 0 ? a / b : -((-a + b - 1) / b);
 }
@@ -580,42 +651,30 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
                 if (lo < 0) active |= 1 << k;
             }
             if (miss) continue;
-            float d_lo = INFINITY, d_hi = -INFINITY;
+            float d_hi = -INFINITY;
             for (const int dj : {y0 - t.j0, y1 - t.j0}) {
-                for (const int di : {x0 - t.i0, x1 - t.i0}) {
-                    const float d = plane_depth(t, di, dj);
-                    d_lo = std::min(d_lo, d);
-                    d_hi = std::max(d_hi, d);
-                }
+                for (const int di : {x0 - t.i0, x1 - t.i0})
+                    d_hi = std::max(d_hi, plane_depth(t, di, dj));
             }
             // Pixels are the plane kept to [d_min, d_max] (for a clipped
             // piece that range is the whole polygon's, which its plane need
-            // not meet), and clamping is monotone: so are the bounds.
+            // not meet), and clamping is monotone: so is the bound.
             const float upper = std::clamp(d_hi + margin, t.d_min, t.d_max);
-            const float lower = std::clamp(d_lo - margin, t.d_min, t.d_max);
             float& coarse = fb.coarse[std::size_t(by) * std::size_t(fb.blocks_x) + std::size_t(bx)];
             if (upper < coarse) {
                 ++stats.hidden_blocks;
                 continue;
             }
-            for (int j = y0; j <= y1; ++j) {
-                // An edge crossing the block is within |wide| + |tall| < 2^28
-                // of zero everywhere in it, so its value here fits.
-                std::int32_t f[3] = {0, 0, 0};
-                for (int k = 0; k < 3; ++k) {
-                    if (active & (1 << k)) {
-                        f[k] = static_cast<std::int32_t>(base[k] + t.step_y[k] * (j - y0));
-                    }
-                }
-                draw_span(t, c, j, x0, x1, f, active, fb);
-            }
-            // Every pixel of a whole covered block now holds at least the
-            // triangle's depth there (all drawn, since lower >= 0); a block
-            // covered in part may have been filled by this and earlier ones.
-            const bool whole =
-                x0 == bx * kB && x1 == bx * kB + kB - 1 && y0 == by * kB && y1 == by * kB + kB - 1;
-            if (active == 0 && whole && lower >= 0.0f) {
-                coarse = std::max(coarse, std::min(lower, 1.0f));
+            // An edge crossing the block is within |wide| + |tall| < 2^28 of
+            // zero everywhere in it, so its values there fit in 32 bits.
+            const std::int32_t least = draw_block(t, c, x0, x1, y0, y1, base, active, fb);
+            // When the box holds the whole block, the loops saw every pixel
+            // of it: their least depth is the block's. Otherwise pixels
+            // outside the box may be nearer or empty: read them all.
+            const int block_x1 = std::min(fb.width, bx * kB + kB) - 1;
+            const int block_y1 = std::min(fb.height, by * kB + kB) - 1;
+            if (x0 == bx * kB && x1 == block_x1 && y0 == by * kB && y1 == block_y1) {
+                if (least >= 0) coarse = std::max(coarse, std::bit_cast<float>(least));
             } else {
                 coarse = std::max(coarse, block_min_depth(fb, bx, by));
             }
