@@ -405,6 +405,9 @@ struct SpanConstants {
     VI step_x[3];
     VF zero_f, one_f, d_origin, d_dx, d_min, d_max;
     int lanes;
+    // The corners' depth range lies in (0, 1]: a clamped plane value is
+    // then never beyond the far plane, above 1 or -0.
+    bool in_range;
 
     explicit SpanConstants(const TriangleSetup& t) {
         const DF df;
@@ -420,139 +423,99 @@ struct SpanConstants {
         d_dx = hn::Set(df, t.d_dx);
         d_min = hn::Set(df, t.d_min);
         d_max = hn::Set(df, t.d_max);
+        in_range = t.d_min > 0.0f && t.d_max <= 1.0f;
     }
 };
 
-// Covers pixels first..last (inclusive, inside the triangle's box) of row
-// j, Lanes() at a time. Only the edges in `active` (bit k for edge k) are
-// tested, their functions at (first, j) given in `f` (exact in 32 bits); the
-// others hold for the whole span. Integer arithmetic wraps, so the lanes
-// past `last` may overflow: they are masked.
-inline void draw_span(const TriangleSetup& t, const SpanConstants& c, int j, int first, int last,
-                      const std::int32_t (&f)[3], int active, Framebuffer& fb) {
-    const DF df;
+// The depth test and write of one vector of pixels: lanes `inside` are
+// covered, `plane` holds the plane's depth there and `old_d` the depth bits
+// the pixels hold, which are returned as they are after. pixel_depth and
+// the depth rule, in vectors: Max and Min are its clamps' a > b ? a : b and
+// a < b ? a : b on every target; the ids are read only on a tie.
+template <typename Mask>
+HWY_INLINE VI write_pixels(const SpanConstants& c, Mask inside, VF plane, VI old_d,
+                           std::int32_t* depth, std::int32_t* owner) {
     const DI di;
-    const VF dy = hn::Set(df, t.d_dy * float(j - t.j0));
-    const VI end = hn::Set(di, last - first);
-    VI row_f[3];
-    for (int k = 0; k < 3; ++k) row_f[k] = hn::Set(di, f[k]);
-    const std::size_t row = std::size_t(j) * std::size_t(fb.width);
-    for (int i = first; i <= last; i += c.lanes) {
-        const VI offset = hn::Add(hn::Set(di, i - first), c.iota);
-        auto outside = hn::Gt(offset, end);
-        VI any_negative = c.zero;  // or of the tested edge functions
-        for (int k = 0; k < 3; ++k) {
-            if (active & (1 << k)) {
-                any_negative =
-                    hn::Or(any_negative, hn::Add(row_f[k], hn::Mul(offset, c.step_x[k])));
-            }
-        }
-        // (Highway 1.0 has no integer >= or <=: all >= 0 iff their or is.)
-        outside = hn::Or(outside, hn::Lt(any_negative, c.zero));
-        const auto inside = hn::Not(outside);
-        if (hn::AllFalse(di, inside)) continue;
-        const VI di_v = hn::Add(offset, hn::Set(di, first - t.i0));
-        const VF dx = hn::Mul(c.d_dx, hn::ConvertTo(df, di_v));
-        // As pixel_depth: plane, kept to the corners' range, tested, capped.
-        VF d = hn::Add(hn::Add(c.d_origin, dx), dy);
-        d = hn::IfThenElse(hn::Gt(d, c.d_min), d, c.d_min);
-        d = hn::IfThenElse(hn::Lt(d, c.d_max), d, c.d_max);
-        const auto ok = hn::And(inside, hn::RebindMask(di, hn::Ge(d, c.zero_f)));
-        d = hn::Add(hn::IfThenElse(hn::Lt(d, c.one_f), d, c.one_f), c.zero_f);
-        std::int32_t* depth = fb.depth_bits.data() + row + std::size_t(i);
-        std::int32_t* owner = fb.id_data() + row + std::size_t(i);
-        const VI d_bits = hn::BitCast(di, d);
-        const VI old_d = hn::LoadU(di, depth);
-        const VI old_owner = hn::LoadU(di, owner);
-        const auto nearer =
-            hn::Or(hn::Gt(d_bits, old_d), hn::And(hn::Eq(d_bits, old_d), hn::Lt(c.id, old_owner)));
-        const auto win = hn::And(ok, nearer);
-        hn::BlendedStore(d_bits, win, di, depth);
-        hn::BlendedStore(c.id, win, di, owner);
+    VF d = hn::Min(hn::Max(plane, c.d_min), c.d_max);
+    auto ok = inside;
+    if (!c.in_range) {
+        ok = hn::And(inside, hn::RebindMask(di, hn::Ge(d, c.zero_f)));
+        d = hn::Add(hn::Min(d, c.one_f), c.zero_f);
     }
+    const VI d_bits = hn::BitCast(di, d);
+    auto win = hn::And(ok, hn::Gt(d_bits, old_d));
+    const auto tie = hn::And(ok, hn::Eq(d_bits, old_d));
+    if (!hn::AllFalse(di, tie)) {
+        win = hn::Or(win, hn::And(tie, hn::Lt(c.id, hn::LoadU(di, owner))));
+    }
+    // The depth is stored whole (lanes that lose keep what was loaded; one
+    // render owns its buffer), the ids where they change.
+    const VI now = hn::IfThenElse(win, d_bits, old_d);
+    hn::StoreU(now, di, depth);
+    hn::BlendedStore(c.id, win, di, owner);
+    return now;
 }
 
-// A small triangle whose edge functions fit in 32 bits: row by row.
-void rasterize_rows(const TriangleSetup& t, Framebuffer& fb) {
-    const SpanConstants c(t);
-    for (int j = t.j0; j <= t.j1; ++j) {
-        std::int32_t f[3];
-        for (int k = 0; k < 3; ++k) {
-            f[k] = static_cast<std::int32_t>(t.f[k] + t.step_y[k] * (j - t.j0));
-        }
-        draw_span(t, c, j, t.i0, t.i1, f, 0b111, fb);
-    }
-}
-
-// Covers columns x0..x1 of rows y0..y1, all in one block and in the
-// triangle's box, with edge k's function at (x0, y0) in base[k] (exact in 32
-// bits within the block); only the edges in `active` are tested. The same
-// pixels and bits as draw_span on each row, with what a row shares (column
-// offsets, edge values, the depth plane's column part) formed once and the
-// edges stepped a row at a time (wrapping, as draw_span's do). Returns the
-// least depth bits of the pixels covered by the loops afterwards (negative
-// while one of them is empty).
-std::int32_t draw_block(const TriangleSetup& t, const SpanConstants& c, int x0, int x1, int y0,
-                        int y1, const std::int64_t (&base)[3], int active, Framebuffer& fb) {
+// Covers columns x0..x1 of rows y0..y1 (inside the triangle's box), one
+// column of Lanes() pixels at a time, top to bottom: each pixel is written
+// at most once, so the order is free. Only the edges in `active` (bit k for
+// edge k) are tested, their functions at (x0, y0) given in `base` (exact in
+// 32 bits there; the others hold everywhere). A column's edge values and
+// depth-plane part are formed once and the edges stepped a row at a time;
+// integer arithmetic wraps, so the lanes past x1 may overflow: they are
+// masked. With kLeast, returns the least depth bits of the pixels visited
+// as they are afterwards (negative while one of them is empty).
+template <bool kLeast>
+std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int x0, int x1, int y0,
+                      int y1, const std::int64_t (&base)[3], int active, Framebuffer& fb) {
     const DF df;
     const DI di;
-    constexpr int kB = Framebuffer::kBlock;
-    const int vectors = (x1 - x0 + c.lanes) / c.lanes;
-    VI edge[3][kB];
-    VF column_depth[kB];
-    decltype(hn::FirstN(di, 0)) columns[kB];
-    const VI end = hn::Set(di, x1 - x0);
-    for (int v = 0; v < vectors; ++v) {
-        const VI offset = hn::Add(hn::Set(di, v * c.lanes), c.iota);
-        columns[v] = hn::Not(hn::Gt(offset, end));
-        const VI di_v = hn::Add(offset, hn::Set(di, x0 - t.i0));
-        column_depth[v] = hn::Add(c.d_origin, hn::Mul(c.d_dx, hn::ConvertTo(df, di_v)));
-        for (int k = 0; k < 3; ++k) {
-            edge[k][v] = hn::Add(hn::Set(di, static_cast<std::int32_t>(base[k])),
-                                 hn::Mul(offset, c.step_x[k]));
-        }
-    }
-    VI step_y[3];
-    for (int k = 0; k < 3; ++k) step_y[k] = hn::Set(di, static_cast<std::int32_t>(t.step_y[k]));
     const VI none = hn::Set(di, std::numeric_limits<std::int32_t>::max());
     VI low = none;
-    for (int j = y0; j <= y1; ++j) {
-        const VF dy = hn::Set(df, t.d_dy * float(j - t.j0));
-        const std::size_t row = std::size_t(j) * std::size_t(fb.width) + std::size_t(x0);
-        for (int v = 0; v < vectors; ++v) {
-            std::int32_t* depth = fb.depth_bits.data() + row + std::size_t(v * c.lanes);
-            std::int32_t* owner = fb.id_data() + row + std::size_t(v * c.lanes);
+    const VI end = hn::Set(di, x1 - x0);
+    VI step_y[3];
+    for (int k = 0; k < 3; ++k) {
+        // An edge not tested stays zero: its Or below changes nothing.
+        step_y[k] = hn::Set(di, (active & (1 << k)) != 0 ? std::int32_t(t.step_y[k]) : 0);
+    }
+    const std::size_t width = std::size_t(fb.width);
+    for (int column = 0; column <= x1 - x0; column += c.lanes) {
+        const VI offset = hn::Add(hn::Set(di, column), c.iota);
+        const auto columns = hn::Not(hn::Gt(offset, end));
+        const VI di_v = hn::Add(offset, hn::Set(di, x0 - t.i0));
+        const VF column_depth = hn::Add(c.d_origin, hn::Mul(c.d_dx, hn::ConvertTo(df, di_v)));
+        VI edge[3];
+        for (int k = 0; k < 3; ++k) {
+            edge[k] = (active & (1 << k)) != 0
+                          ? hn::Add(hn::Set(di, static_cast<std::int32_t>(base[k])),
+                                    hn::Mul(offset, c.step_x[k]))
+                          : c.zero;
+        }
+        const std::size_t first = std::size_t(y0) * width + std::size_t(x0 + column);
+        std::int32_t* depth = fb.depth_bits.data() + first;
+        std::int32_t* owner = fb.id_data() + first;
+        for (int j = y0; j <= y1; ++j, depth += width, owner += width) {
             const VI old_d = hn::LoadU(di, depth);
-            auto inside = columns[v];
-            if (active != 0) {
-                VI any_negative = c.zero;
-                for (int k = 0; k < 3; ++k) {
-                    if (active & (1 << k)) any_negative = hn::Or(any_negative, edge[k][v]);
-                    edge[k][v] = hn::Add(edge[k][v], step_y[k]);
-                }
-                inside = hn::AndNot(hn::Lt(any_negative, c.zero), inside);
+            // (Highway 1.0 has no integer >= or <=: all >= 0 iff their or is.)
+            const VI any_negative = hn::Or(hn::Or(edge[0], edge[1]), edge[2]);
+            const auto inside = hn::AndNot(hn::Lt(any_negative, c.zero), columns);
+            for (int k = 0; k < 3; ++k) edge[k] = hn::Add(edge[k], step_y[k]);
+            VI now = old_d;
+            if (!hn::AllFalse(di, inside)) {
+                const VF dy = hn::Set(df, t.d_dy * float(j - t.j0));
+                now = write_pixels(c, inside, hn::Add(column_depth, dy), old_d, depth, owner);
             }
-            if (hn::AllFalse(di, inside)) {
-                low = hn::Min(low, hn::IfThenElse(columns[v], old_d, none));
-                continue;
-            }
-            VF d = hn::Add(column_depth[v], dy);
-            d = hn::IfThenElse(hn::Gt(d, c.d_min), d, c.d_min);
-            d = hn::IfThenElse(hn::Lt(d, c.d_max), d, c.d_max);
-            const auto ok = hn::And(inside, hn::RebindMask(di, hn::Ge(d, c.zero_f)));
-            d = hn::Add(hn::IfThenElse(hn::Lt(d, c.one_f), d, c.one_f), c.zero_f);
-            const VI d_bits = hn::BitCast(di, d);
-            const VI old_owner = hn::LoadU(di, owner);
-            const auto nearer = hn::Or(hn::Gt(d_bits, old_d),
-                                       hn::And(hn::Eq(d_bits, old_d), hn::Lt(c.id, old_owner)));
-            const auto win = hn::And(ok, nearer);
-            hn::BlendedStore(d_bits, win, di, depth);
-            hn::BlendedStore(c.id, win, di, owner);
-            low =
-                hn::Min(low, hn::IfThenElse(columns[v], hn::IfThenElse(win, d_bits, old_d), none));
+            if constexpr (kLeast) low = hn::Min(low, hn::IfThenElse(columns, now, none));
         }
     }
     return hn::GetLane(hn::MinOfLanes(di, low));
+}
+
+// A small triangle whose edge functions fit in 32 bits: its whole box.
+void rasterize_rows(const TriangleSetup& t, Framebuffer& fb) {
+    const SpanConstants c(t);
+    const std::int64_t f[3] = {t.f[0], t.f[1], t.f[2]};
+    draw_box<false>(t, c, t.i0, t.i1, t.j0, t.j1, f, 0b111, fb);
 }
 
 std::int64_t floor_div(std::int64_t a, std::int64_t b) {  // b > 0
@@ -667,7 +630,7 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
             }
             // An edge crossing the block is within |wide| + |tall| < 2^28 of
             // zero everywhere in it, so its values there fit in 32 bits.
-            const std::int32_t least = draw_block(t, c, x0, x1, y0, y1, base, active, fb);
+            const std::int32_t least = draw_box<true>(t, c, x0, x1, y0, y1, base, active, fb);
             // When the box holds the whole block, the loops saw every pixel
             // of it: their least depth is the block's. Otherwise pixels
             // outside the box may be nearer or empty: read them all.
