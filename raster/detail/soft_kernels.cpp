@@ -621,8 +621,10 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
             }
             // Pixels are the plane kept to [d_min, d_max] (for a clipped
             // piece that range is the whole polygon's, which its plane need
-            // not meet), and clamping is monotone: so is the bound.
-            const float upper = std::clamp(d_hi + margin, t.d_min, t.d_max);
+            // not meet), and clamping is monotone: so is the bound (d_max
+            // should the plane give NaN).
+            const float high = d_hi + margin;
+            const float upper = high < t.d_max ? std::max(high, t.d_min) : t.d_max;
             float& coarse = fb.coarse[std::size_t(by) * std::size_t(fb.blocks_x) + std::size_t(bx)];
             if (upper < coarse) {
                 ++stats.hidden_blocks;
@@ -673,6 +675,29 @@ bool hidden_by_coarse(const Framebuffer& fb, const SnappedVertex (&v)[3], float 
     return true;
 }
 
+// Whether every block of the set-up triangle's box is already nearer
+// everywhere than the triangle can be (its pixels keep to [d_min, d_max]).
+bool hidden_by_coarse(const Framebuffer& fb, const TriangleSetup& t) {
+    if (!(t.d_max < fb.coarse_max)) return false;
+    constexpr int kB = Framebuffer::kBlock;
+    for (int by = t.j0 / kB; by <= t.j1 / kB; ++by) {
+        for (int bx = t.i0 / kB; bx <= t.i1 / kB; ++bx) {
+            if (!(t.d_max <
+                  fb.coarse[std::size_t(by) * std::size_t(fb.blocks_x) + std::size_t(bx)])) {
+                return false;
+            }
+        }
+    }
+    return true;
+}
+
+// The depth at the centre of the triangle's box, kept to its range: what
+// orders the occluders.
+float centre_depth(const TriangleSetup& t) {
+    const float d = plane_depth(t, (t.i1 - t.i0) / 2, (t.j1 - t.j0) / 2);
+    return d > t.d_min ? (d < t.d_max ? d : t.d_max) : t.d_min;
+}
+
 void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
                  FrontEndScratch& scratch, std::span<const std::uint32_t> order) {
     // The one-pixel path draws in batch order, so an explicit order (a test
@@ -687,77 +712,111 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
             rasterize_blocks(setup, fb, scratch.stats);
         }
     };
-    // Large triangles first, nearest first, then the rest in set order (or
-    // everything in the order given).
-    const auto live_count = static_cast<std::int32_t>(scratch.live_count);
-    std::vector<std::int32_t>& slots = scratch.slots;
-    slots.clear();
-    if (order.empty()) {
-        std::vector<std::pair<float, std::int32_t>>& occluders = scratch.occluders;
-        occluders.clear();
-        for (std::int32_t n = 0; n < live_count; ++n) {
-            if (scratch.large[std::size_t(n)] != 0) {
-                occluders.emplace_back(scratch.nearest[std::size_t(n)], n);
-            }
+    // Slot n's snapped corners (fast route).
+    auto snapped_corners = [&](std::size_t n, SnappedVertex(&v)[3]) {
+        for (int c = 0; c < 3; ++c) v[c] = {scratch.x[c][n], scratch.y[c][n], scratch.d[c][n]};
+    };
+    // Sets up fast-route slot n; false when it covers no pixel centre.
+    auto set_up = [&](std::size_t n, const SnappedVertex(&snapped)[3], TriangleSetup& setup) {
+        const auto id = static_cast<std::int32_t>(items.ids()[std::size_t(scratch.index[n])]);
+        if (scratch.route[n] != kSmall) {
+            return setup_triangle(snapped, vc.width, vc.height, id, setup);
         }
-        // A total order (depths are finite here), so the drawing order
-        // does not depend on the sort either.
-        std::sort(occluders.begin(), occluders.end(), [](const auto& a, const auto& b) {
-            return a.first > b.first || (a.first == b.first && a.second < b.second);
-        });
-        for (const auto& o : occluders) slots.push_back(o.second);
-        for (std::int32_t n = 0; n < live_count; ++n) {
-            if (scratch.large[std::size_t(n)] == 0) slots.push_back(n);
+        setup.i0 = scratch.i0[n];
+        setup.i1 = scratch.i1[n];
+        setup.j0 = scratch.j0[n];
+        setup.j1 = scratch.j1[n];
+        for (int e = 0; e < 3; ++e) {
+            setup.f[e] = scratch.f[e][n];
+            setup.step_x[e] = scratch.step_x[e][n];
+            setup.step_y[e] = scratch.step_y[e][n];
         }
-    } else {
+        setup.fits_int32 = true;
+        setup_depth(snapped, setup);
+        setup.id = id;
+        return true;
+    };
+    // Clips slot n (clip route) and hands each piece to `use`.
+    auto clip = [&](std::size_t n, auto&& use) {
+        const auto k = std::size_t(scratch.index[n]);
+        ClipVertex corners[3];
+        for (int c = 0; c < 3; ++c) {
+            corners[c] =
+                to_clip(vc, items.corner(c, 0)[k], items.corner(c, 1)[k], items.corner(c, 2)[k]);
+        }
+        ++scratch.stats.clipped;
+        clip_and_draw(vc, corners, static_cast<std::int32_t>(items.ids()[k]), use);
+    };
+    // A small fast-route triangle: dropped before set-up when the coarse
+    // depth hides it.
+    auto draw_small = [&](std::size_t n) {
+        SnappedVertex snapped[3];
+        snapped_corners(n, snapped);
+        if (hidden_by_coarse(fb, snapped, scratch.nearest[n])) {
+            ++scratch.stats.hidden;
+            return;
+        }
+        TriangleSetup setup;
+        if (set_up(n, snapped, setup)) draw(setup);
+    };
+    const auto live_count = std::size_t(scratch.live_count);
+
+    if (!order.empty()) {  // everything in the order given
         RC5D_CHECK_EQ(order.size(), items.size());
         scratch.slot_of.assign(items.size(), -1);
-        for (std::int32_t n = 0; n < live_count; ++n) {
-            scratch.slot_of[std::size_t(scratch.index[std::size_t(n)])] = n;
+        for (std::size_t n = 0; n < live_count; ++n) {
+            scratch.slot_of[std::size_t(scratch.index[n])] = static_cast<std::int32_t>(n);
         }
         for (const std::uint32_t k : order) {
-            if (scratch.slot_of[k] >= 0) slots.push_back(scratch.slot_of[k]);
+            const std::int32_t slot = scratch.slot_of[k];
+            if (slot < 0) continue;
+            if (scratch.route[std::size_t(slot)] == kClipped) {
+                clip(std::size_t(slot), draw);
+            } else {
+                draw_small(std::size_t(slot));
+            }
+        }
+        return;
+    }
+
+    // Large triangles and the pieces of clipped ones are set up first and
+    // drawn nearest first, by their depth at their box's centre (a clipped
+    // piece reaches the near plane, so its nearest corner says little), to
+    // seed the coarse depth; then the rest, in set order.
+    std::vector<TriangleSetup>& prepared = scratch.prepared;
+    std::vector<std::pair<float, std::int32_t>>& occluders = scratch.occluders;
+    prepared.clear();
+    occluders.clear();
+    auto keep = [&](const TriangleSetup& setup) {
+        occluders.emplace_back(centre_depth(setup), static_cast<std::int32_t>(prepared.size()));
+        prepared.push_back(setup);
+    };
+    for (std::size_t n = 0; n < live_count; ++n) {
+        if (scratch.large[n] == 0) continue;
+        if (scratch.route[n] == kClipped) {
+            clip(n, keep);
+        } else {
+            SnappedVertex snapped[3];
+            snapped_corners(n, snapped);
+            TriangleSetup setup;
+            if (set_up(n, snapped, setup)) keep(setup);
         }
     }
-    for (const std::int32_t slot : slots) {
-        const auto n = std::size_t(slot);
-        const auto k = std::size_t(scratch.index[n]);
-        const auto id = static_cast<std::int32_t>(items.ids()[k]);
-        if (scratch.route[n] != kClipped) {
-            const SnappedVertex snapped[3] = {{scratch.x[0][n], scratch.y[0][n], scratch.d[0][n]},
-                                              {scratch.x[1][n], scratch.y[1][n], scratch.d[1][n]},
-                                              {scratch.x[2][n], scratch.y[2][n], scratch.d[2][n]}};
-            if (hidden_by_coarse(fb, snapped, scratch.nearest[n])) {
-                ++scratch.stats.hidden;
-                continue;
-            }
-            TriangleSetup setup;
-            if (scratch.route[n] == kSmall) {
-                setup.i0 = scratch.i0[n];
-                setup.i1 = scratch.i1[n];
-                setup.j0 = scratch.j0[n];
-                setup.j1 = scratch.j1[n];
-                for (int e = 0; e < 3; ++e) {
-                    setup.f[e] = scratch.f[e][n];
-                    setup.step_x[e] = scratch.step_x[e][n];
-                    setup.step_y[e] = scratch.step_y[e][n];
-                }
-                setup.fits_int32 = true;
-                setup_depth(snapped, setup);
-                setup.id = id;
-                draw(setup);
-            } else if (setup_triangle(snapped, vc.width, vc.height, id, setup)) {
-                draw(setup);
-            }
+    // A total order (the keys are finite: clamped to finite ranges), so the
+    // drawing order does not depend on the sort either.
+    std::sort(occluders.begin(), occluders.end(), [](const auto& a, const auto& b) {
+        return a.first > b.first || (a.first == b.first && a.second < b.second);
+    });
+    for (const auto& o : occluders) {
+        const TriangleSetup& setup = prepared[std::size_t(o.second)];
+        if (hidden_by_coarse(fb, setup)) {
+            ++scratch.stats.hidden;
         } else {
-            ClipVertex corners[3];
-            for (int c = 0; c < 3; ++c) {
-                corners[c] = to_clip(vc, items.corner(c, 0)[k], items.corner(c, 1)[k],
-                                     items.corner(c, 2)[k]);
-            }
-            ++scratch.stats.clipped;
-            clip_and_draw(vc, corners, id, draw);
+            draw(setup);
         }
+    }
+    for (std::size_t n = 0; n < live_count; ++n) {
+        if (scratch.large[n] == 0) draw_small(n);
     }
 }
 

@@ -30,14 +30,14 @@ struct FrontEndScratch {
     std::vector<std::int32_t> i0, i1, j0, j1;
     std::vector<std::int32_t> f[3], step_x[3], step_y[3];
     // Reversed depth of the nearest corner (2 for triangles to clip, which
-    // reach the near plane), and whether the box is large: large ones are
-    // drawn first, nearest first, so that they hide what lies behind them
-    // from the coarse depth test.
+    // reach the near plane), and whether the box is large (or the triangle
+    // is clipped): large ones are drawn first, nearest first, so that they
+    // hide what lies behind them from the coarse depth test.
     std::vector<float> nearest;
     std::vector<std::int32_t> large;
     std::size_t live_count = 0;
-    std::vector<std::pair<float, std::int32_t>> occluders;  // (nearest, slot)
-    std::vector<std::int32_t> slots;                        // drawing order
+    std::vector<TriangleSetup> prepared;                    // large ones, set up
+    std::vector<std::pair<float, std::int32_t>> occluders;  // (key, index into prepared)
     std::vector<std::int32_t> slot_of;                      // index -> slot, or -1
     SoftStats stats;                                        // of the last render
 
