@@ -463,13 +463,15 @@ HWY_INLINE VI write_pixels(const SpanConstants& c, Mask inside, VF plane, VI old
 // 32 bits there; the others hold everywhere). A column's edge values and
 // depth-plane part are formed once and the edges stepped a row at a time;
 // integer arithmetic wraps, so the lanes past x1 may overflow: they are
-// masked. With kLeast, returns the least depth bits of the pixels visited
-// as they are afterwards (negative while one of them is empty).
-template <bool kLeast>
+// masked. Without kEdges (active is 0) every pixel is covered. With kLeast,
+// returns the least depth bits of the pixels visited as they are afterwards
+// (negative while one of them is empty).
+template <bool kLeast, bool kEdges>
 std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int x0, int x1, int y0,
                       int y1, const std::int64_t (&base)[3], int active, Framebuffer& fb) {
     const DF df;
     const DI di;
+    const VF d_dy = hn::Set(df, t.d_dy), one = hn::Set(df, 1.0f);
     const VI none = hn::Set(di, std::numeric_limits<std::int32_t>::max());
     VI low = none;
     const VI end = hn::Set(di, x1 - x0);
@@ -494,15 +496,22 @@ std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int x0, in
         const std::size_t first = std::size_t(y0) * width + std::size_t(x0 + column);
         std::int32_t* depth = fb.depth_bits.data() + first;
         std::int32_t* owner = fb.id_data() + first;
-        for (int j = y0; j <= y1; ++j, depth += width, owner += width) {
+        // The row's depth part d_dy * float(j - j0), the row number kept as
+        // an exact float.
+        VF row = hn::Set(df, float(y0 - t.j0));
+        for (int j = y0; j <= y1; ++j, depth += width, owner += width, row = hn::Add(row, one)) {
             const VI old_d = hn::LoadU(di, depth);
-            // (Highway 1.0 has no integer >= or <=: all >= 0 iff their or is.)
-            const VI any_negative = hn::Or(hn::Or(edge[0], edge[1]), edge[2]);
-            const auto inside = hn::AndNot(hn::Lt(any_negative, c.zero), columns);
-            for (int k = 0; k < 3; ++k) edge[k] = hn::Add(edge[k], step_y[k]);
+            auto inside = columns;
+            if constexpr (kEdges) {
+                // (Highway 1.0 has no integer >= or <=: all >= 0 iff their
+                // or is.)
+                const VI any_negative = hn::Or(hn::Or(edge[0], edge[1]), edge[2]);
+                inside = hn::AndNot(hn::Lt(any_negative, c.zero), columns);
+                for (int k = 0; k < 3; ++k) edge[k] = hn::Add(edge[k], step_y[k]);
+            }
             VI now = old_d;
-            if (!hn::AllFalse(di, inside)) {
-                const VF dy = hn::Set(df, t.d_dy * float(j - t.j0));
+            if (!kEdges || !hn::AllFalse(di, inside)) {
+                const VF dy = hn::Mul(d_dy, row);
                 now = write_pixels(c, inside, hn::Add(column_depth, dy), old_d, depth, owner);
             }
             if constexpr (kLeast) low = hn::Min(low, hn::IfThenElse(columns, now, none));
@@ -515,7 +524,7 @@ std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int x0, in
 void rasterize_rows(const TriangleSetup& t, Framebuffer& fb) {
     const SpanConstants c(t);
     const std::int64_t f[3] = {t.f[0], t.f[1], t.f[2]};
-    draw_box<false>(t, c, t.i0, t.i1, t.j0, t.j1, f, 0b111, fb);
+    draw_box<false, true>(t, c, t.i0, t.i1, t.j0, t.j1, f, 0b111, fb);
 }
 
 std::int64_t floor_div(std::int64_t a, std::int64_t b) {  // b > 0
@@ -632,7 +641,9 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
             }
             // An edge crossing the block is within |wide| + |tall| < 2^28 of
             // zero everywhere in it, so its values there fit in 32 bits.
-            const std::int32_t least = draw_box<true>(t, c, x0, x1, y0, y1, base, active, fb);
+            const std::int32_t least =
+                active != 0 ? draw_box<true, true>(t, c, x0, x1, y0, y1, base, active, fb)
+                            : draw_box<true, false>(t, c, x0, x1, y0, y1, base, 0, fb);
             // When the box holds the whole block, the loops saw every pixel
             // of it: their least depth is the block's. Otherwise pixels
             // outside the box may be nearer or empty: read them all.
