@@ -55,6 +55,11 @@ void ItemSet::build(const scene::Scene& scene) {
             max_magnitude_ = std::max({max_magnitude_, std::abs(low), std::abs(high)});
         }
     }
+    for (const auto& c : coords_) {
+        if (!std::all_of(c.begin(), c.end(), [](float v) { return std::isfinite(v); })) {
+            max_magnitude_ = INFINITY;
+        }
+    }
 }
 
 }  // namespace rc5d::raster

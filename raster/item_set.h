@@ -48,8 +48,9 @@ public:
     [[nodiscard]] const float* batch_hi(int axis) const {
         return box_hi_[std::size_t(axis)].data();
     }
-    // The largest magnitude of any corner coordinate (0 for an empty set):
-    // what bounds the rounding of the set's clip coordinates.
+    // The largest magnitude of any corner coordinate (0 for an empty set,
+    // infinity when one is not finite): what bounds the set's clip
+    // coordinates and their rounding.
     [[nodiscard]] float max_magnitude() const { return max_magnitude_; }
 
 private:

@@ -192,6 +192,18 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
     const VI one_i = hn::Set(di, 1), blocked_area = hn::Set(di, kBlockedArea);
     const VF two = hn::Set(df, 2.0f);
     std::size_t live_count = 0;
+    // Clip coordinates are sums of four products, each at most the largest
+    // matrix entry of its column times the largest corner coordinate: far
+    // below the float range, none can overflow, and the test is left out.
+    double largest_clip = 0.0;
+    for (int r = 0; r < 4; ++r) {
+        double sum = std::abs(double(vc.m[r][3]));
+        for (int col = 0; col < 3; ++col) {
+            sum += std::abs(double(vc.m[r][col])) * double(items.max_magnitude());
+        }
+        largest_clip = std::max(largest_clip, sum);
+    }
+    const bool check_finite = !(largest_clip < 1e37);
 
     // The triangles of one vector, from `base` on.
     const auto lanes_from = [&](std::size_t base) {
@@ -215,9 +227,11 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
                 clip_coord[r] = hn::Add(hn::Add(hn::Add(p, q), s), m[r][3]);
             }
             const VF cx = clip_coord[0], cy = clip_coord[1], ce = clip_coord[2], cw = clip_coord[3];
-            not_finite =
-                hn::Or(not_finite, hn::Not(hn::And(hn::And(hn::IsFinite(cx), hn::IsFinite(cy)),
-                                                   hn::And(hn::IsFinite(ce), hn::IsFinite(cw)))));
+            if (check_finite) {
+                not_finite = hn::Or(not_finite,
+                                    hn::Not(hn::And(hn::And(hn::IsFinite(cx), hn::IsFinite(cy)),
+                                                    hn::And(hn::IsFinite(ce), hn::IsFinite(cw)))));
+            }
             const VF neg_w = hn::Neg(cw);
             // Beyond the near plane, or at or behind the eye's plane (never
             // so for a well-formed view; see outcode).
@@ -228,9 +242,9 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
             all_top = hn::And(all_top, hn::Gt(cy, cw));
             all_near = hn::And(all_near, near);
             all_far = hn::And(all_far, hn::Lt(ce, zero));
+            // |x| > g is outcode's x > g || x < -g for every g, NaN included.
             const VF gx = hn::Mul(guard_x, cw), gy = hn::Mul(guard_y, cw);
-            const auto guard = hn::Or(hn::Or(hn::Gt(cx, gx), hn::Lt(cx, hn::Neg(gx))),
-                                      hn::Or(hn::Gt(cy, gy), hn::Lt(cy, hn::Neg(gy))));
+            const auto guard = hn::Or(hn::Gt(hn::Abs(cx), gx), hn::Gt(hn::Abs(cy), gy));
             clip = hn::Or(clip, hn::Or(near, guard));
         }
         const auto culled = hn::Or(hn::Or(hn::Or(all_left, all_right), hn::Or(all_bottom, all_top)),

@@ -671,6 +671,42 @@ TEST(SoftRenderer, HostileTrianglesNeitherCrashNorBreakTheInvariants) {
     }
 }
 
+TEST(SoftRenderer, TrianglesWhoseClipCoordinatesOverflowAreDroppedAlike) {
+    // Corners near the float limit overflow the clip transform, an infinite
+    // one gives NaN there (the front end tests for both only when the
+    // set's coordinates allow them); ordinary
+    // triangles in the same set must still be drawn as the reference draws
+    // them, and the overflowing ones not at all.
+    std::vector<glm::vec3> positions;
+    std::vector<scene::Triangle> triangles;
+    auto add = [&](glm::vec3 a, glm::vec3 b, glm::vec3 c) {
+        const auto i = std::uint32_t(positions.size());
+        positions.insert(positions.end(), {a, b, c});
+        triangles.push_back({i, i + 1, i + 2});
+    };
+    add({-1, -1, -5}, {1, -1, -5}, {0, 1, -5});
+    const float huge = 3e38f;
+    add({-huge, -1, -5}, {huge, -1, -5}, {0, huge, -5});
+    add({-1, -1, -huge}, {1, -1, -huge}, {0, 1, -5});
+    add({-2, -2, -6}, {2, -2, -6}, {0, 2, -6});
+    // Infinity times the matrix's zeros: NaN clip coordinates.
+    add({INFINITY, 0, -5}, {0, 1, -5}, {1, 1, -5});
+    const scene::Scene s(std::move(positions), std::move(triangles), "overflow");
+    const ItemSet items(s);
+    ASSERT_EQ(items.size(), 5u) << "none is degenerate";
+    ASSERT_EQ(items.max_magnitude(), INFINITY);
+    const View view = camera_view(scene::PinholeCamera(scene::Viewpoint{}, 40, 30), 0.1, 100.0);
+    expect_same_as_reference(items, view, "overflow");
+    SoftRenderer renderer;
+    ItemBuffer out;
+    renderer.render(items, view, out);
+    std::map<std::uint32_t, int> seen;
+    for (const std::uint32_t id : out.ids) ++seen[id];
+    EXPECT_GT(seen[0], 0);
+    EXPECT_GT(seen[3], 0);
+    EXPECT_EQ(seen.count(1) + seen.count(2) + seen.count(4), 0u);
+}
+
 TEST(SoftRenderer, OneRendererPerThreadGivesTheSamePicturesInParallel) {
     const scene::Scene s = scene::generate_rooms({}).scene;
     const ItemSet items(s);
