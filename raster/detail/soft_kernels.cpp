@@ -257,9 +257,8 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
         VI snapped_x[3], snapped_y[3];
         VF snapped_d[3];
         for (int c = 0; c < 3; ++c) {
-            const VF cx = clip_coords[c][0], cy = clip_coords[c][1], ce = clip_coords[c][2],
-                     cw = clip_coords[c][3];
-            const VF nx = hn::Div(cx, cw), ny = hn::Div(cy, cw), depth = hn::Div(ce, cw);
+            const VF cx = clip_coords[c][0], cy = clip_coords[c][1], cw = clip_coords[c][3];
+            const VF nx = hn::Div(cx, cw), ny = hn::Div(cy, cw);
             const VF wx = hn::Add(hn::Mul(nx, half_w), half_w);
             const VF wy = hn::Add(hn::Mul(hn::Neg(ny), half_h), half_h);
             const VF sx = hn::Mul(hn::Sub(wx, half), scale);
@@ -273,7 +272,6 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
             max_y = hn::Max(max_y, iy);
             snapped_x[c] = ix;
             snapped_y[c] = iy;
-            snapped_d[c] = depth;
         }
         // Fast-route triangles whose box holds no pixel centre of the
         // viewport go no further (setup_triangle would reject them too).
@@ -290,6 +288,10 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
         // is within 256 units of it, which draw_single_pixels relies on.
         auto single = hn::And(hn::Eq(ci0, ci1), hn::Eq(cj0, cj1));
         auto live = hn::AndNot(hn::Or(culled, hn::AndNot(clip, empty)), valid);
+        // Most small triangles of a large set cover no pixel centre: their
+        // depth is not needed.
+        if (hn::AllFalse(df, live)) return;
+        for (int c = 0; c < 3; ++c) snapped_d[c] = hn::Div(clip_coords[c][2], clip_coords[c][3]);
         if (fb != nullptr) {
             const auto drawn = hn::AndNot(clip, hn::And(live, hn::RebindMask(df, single)));
             if (!hn::AllFalse(df, drawn)) {
