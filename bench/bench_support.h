@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -38,10 +39,15 @@ public:
     void ReportRuns(const std::vector<Run>& runs) override {
         ConsoleReporter::ReportRuns(runs);
         for (const Run& run : runs) {
-            if (run.error_occurred || run.run_type != Run::RT_Iteration) continue;
+            // With --benchmark_repetitions, the median of the repetitions
+            // stands for the case (randomly interleaved ones, with
+            // --benchmark_enable_random_interleaving, are what keeps a
+            // shared machine's slow spells out of the ratios).
+            const bool median = run.run_type == Run::RT_Aggregate && run.aggregate_name == "median";
+            if (run.error_occurred || !(run.run_type == Run::RT_Iteration || median)) continue;
             const auto it = run.counters.find(counter_);
             if (it == run.counters.end()) continue;
-            const std::string name = run.benchmark_name();
+            const std::string name = run.run_name.str();
             const std::size_t slash = name.find('/');
             if (slash == std::string::npos) continue;
             std::string implementation = name.substr(0, slash);
@@ -49,6 +55,11 @@ public:
             if (const std::size_t extra = key.find("/real_time"); extra != std::string::npos)
                 key.erase(extra);
             if (!figures_.count(key)) order_.push_back(key);
+            if (median) {
+                medians_.insert(key + "\n" + implementation);
+            } else if (medians_.count(key + "\n" + implementation) != 0) {
+                continue;
+            }
             figures_[key][implementation] = it->second.value;
             if (std::find(implementations_.begin(), implementations_.end(), implementation) ==
                 implementations_.end())
@@ -98,6 +109,7 @@ private:
     std::vector<std::string> order_;
     std::vector<std::string> implementations_;
     std::map<std::string, std::map<std::string, double>> figures_;
+    std::set<std::string> medians_;  // "case\nimplementation" with a median
 };
 
 }  // namespace rc5d::bench
