@@ -192,9 +192,10 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
     const VI one_i = hn::Set(di, 1), blocked_area = hn::Set(di, kBlockedArea);
     const VF two = hn::Set(df, 2.0f);
     std::size_t live_count = 0;
-    // Clip coordinates are sums of four products, each at most the largest
-    // matrix entry of its column times the largest corner coordinate: far
-    // below the float range, none can overflow, and the test is left out.
+    // A clip coordinate is at most its matrix row's entries times the
+    // largest corner coordinate (1 for the last column), in magnitude, plus
+    // rounding: when that is far below the float range, none can overflow
+    // or be NaN (the set's coordinates are finite), and the test is left out.
     double largest_clip = 0.0;
     for (int r = 0; r < 4; ++r) {
         double sum = std::abs(double(vc.m[r][3]));
