@@ -1,8 +1,9 @@
 // Explaining a pixel on which two item buffers (or an item buffer and ray
 // casting) disagree: its centre lies within 1/128 pixel of an edge of one
 // of the two triangles involved, or their depths there differ by less than
-// a stated tolerance. Computed in double from the scene and the view's
-// matrix, independently of any renderer.
+// a stated tolerance, or one of them lies that close to the near or far
+// plane (where clipping decides whether it is drawn). Computed in double from the scene and the
+// view's matrix, independently of any renderer.
 #pragma once
 
 #include <algorithm>
@@ -105,10 +106,12 @@ public:
             const double tolerance =
                 kDepthTolerance + depth_change(a, i, j) + depth_change(b, i, j);
             if (std::abs(da - db) < tolerance) return say("depth");
-        } else {
-            // One side drew nothing: explained where the other lies on the
-            // near or far plane.
-            const std::uint32_t id = a != kNoItem ? a : b;
+        }
+        // Either one lies on the near or far plane there: clipping decides
+        // whether it is drawn at all (and the other side, or nothing, shows
+        // instead), and the clipped edge is no edge of the triangle's own.
+        for (const std::uint32_t id : {a, b}) {
+            if (id == kNoItem) continue;
             const double d = depth(id, i, j);
             const double tolerance = kDepthTolerance + depth_change(id, i, j);
             if (std::abs(d) < tolerance || std::abs(d - 1.0) < tolerance) return say("depth");
