@@ -676,22 +676,12 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
     }
 }
 
-// Whether every block the snapped triangle's box touches is already nearer
-// everywhere than its nearest corner: then none of its pixels can win (they
-// keep to the corners' depth range) and it needs no set-up.
-bool hidden_by_coarse(const Framebuffer& fb, const SnappedVertex (&v)[3], float nearest) {
+// Whether every block that pixels i0..i1 x j0..j1 touch is already nearer
+// everywhere than `nearest`, the most a triangle there can reach: then none
+// of its pixels can win.
+bool hidden_by_coarse(const Framebuffer& fb, int i0, int i1, int j0, int j1, float nearest) {
     if (!(nearest < fb.coarse_max)) return false;  // no block can be nearer
     constexpr int kB = Framebuffer::kBlock;
-    const std::int32_t min_x = std::min({v[0].x, v[1].x, v[2].x});
-    const std::int32_t max_x = std::max({v[0].x, v[1].x, v[2].x});
-    const std::int32_t min_y = std::min({v[0].y, v[1].y, v[2].y});
-    const std::int32_t max_y = std::max({v[0].y, v[1].y, v[2].y});
-    const int i0 = std::max(0, (min_x + kSubpixelScale - 1) >> kSubpixelBits);
-    const int i1 = std::min(fb.width - 1, max_x >> kSubpixelBits);
-    const int j0 = std::max(0, (min_y + kSubpixelScale - 1) >> kSubpixelBits);
-    const int j1 = std::min(fb.height - 1, max_y >> kSubpixelBits);
-    // The front end passes no empty box on; were one to come, set-up decides.
-    if (i0 > i1 || j0 > j1) return false;
     for (int by = j0 / kB; by <= j1 / kB; ++by) {
         for (int bx = i0 / kB; bx <= i1 / kB; ++bx) {
             if (!(nearest <
@@ -703,20 +693,21 @@ bool hidden_by_coarse(const Framebuffer& fb, const SnappedVertex (&v)[3], float 
     return true;
 }
 
-// Whether every block of the set-up triangle's box is already nearer
-// everywhere than the triangle can be (its pixels keep to [d_min, d_max]).
-bool hidden_by_coarse(const Framebuffer& fb, const TriangleSetup& t) {
-    if (!(t.d_max < fb.coarse_max)) return false;
-    constexpr int kB = Framebuffer::kBlock;
-    for (int by = t.j0 / kB; by <= t.j1 / kB; ++by) {
-        for (int bx = t.i0 / kB; bx <= t.i1 / kB; ++bx) {
-            if (!(t.d_max <
-                  fb.coarse[std::size_t(by) * std::size_t(fb.blocks_x) + std::size_t(bx)])) {
-                return false;
-            }
-        }
-    }
-    return true;
+// The same for a snapped triangle before set-up, from its corners' box and
+// nearest corner (its pixels keep to the corners' depth range).
+bool hidden_by_coarse(const Framebuffer& fb, const SnappedVertex (&v)[3], float nearest) {
+    if (!(nearest < fb.coarse_max)) return false;  // before finding the box
+    const std::int32_t min_x = std::min({v[0].x, v[1].x, v[2].x});
+    const std::int32_t max_x = std::max({v[0].x, v[1].x, v[2].x});
+    const std::int32_t min_y = std::min({v[0].y, v[1].y, v[2].y});
+    const std::int32_t max_y = std::max({v[0].y, v[1].y, v[2].y});
+    const int i0 = std::max(0, (min_x + kSubpixelScale - 1) >> kSubpixelBits);
+    const int i1 = std::min(fb.width - 1, max_x >> kSubpixelBits);
+    const int j0 = std::max(0, (min_y + kSubpixelScale - 1) >> kSubpixelBits);
+    const int j1 = std::min(fb.height - 1, max_y >> kSubpixelBits);
+    // The front end passes no empty box on; were one to come, set-up decides.
+    if (i0 > i1 || j0 > j1) return false;
+    return hidden_by_coarse(fb, i0, i1, j0, j1, nearest);
 }
 
 // The depth at the centre of the triangle's box, kept to its range: what
@@ -837,7 +828,7 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
     });
     for (const auto& o : occluders) {
         const TriangleSetup& setup = prepared[std::size_t(o.second)];
-        if (hidden_by_coarse(fb, setup)) {
+        if (hidden_by_coarse(fb, setup.i0, setup.i1, setup.j0, setup.j1, setup.d_max)) {
             ++scratch.stats.hidden;
         } else {
             draw(setup);
