@@ -166,7 +166,7 @@ int run_render(const RenderOptions& o, CLI::App& command) {
                 const raster::SoftStats& st = soft->last_stats();
                 std::printf(
                     "  triangles: %zu, batches culled %zu, one-pixel %zu, set up %zu, clipped "
-                    "%zu, hidden before set-up %zu, hidden blocks %zu\n",
+                    "%zu, hidden %zu, hidden blocks %zu\n",
                     st.triangles, st.culled_batches, st.one_pixel, st.set_up, st.clipped, st.hidden,
                     st.hidden_blocks);
             }

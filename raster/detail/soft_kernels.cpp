@@ -766,9 +766,9 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
         ++scratch.stats.clipped;
         clip_and_draw(vc, corners, static_cast<std::int32_t>(items.ids()[k]), use);
     };
-    // A small fast-route triangle: dropped before set-up when the coarse
-    // depth hides it.
-    auto draw_small = [&](std::size_t n) {
+    // A fast-route triangle: dropped before set-up when the coarse depth
+    // hides it.
+    auto draw_fast = [&](std::size_t n) {
         SnappedVertex snapped[3];
         snapped_corners(n, snapped);
         if (hidden_by_coarse(fb, snapped, scratch.nearest[n])) {
@@ -792,7 +792,7 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
             if (scratch.route[std::size_t(slot)] == kClipped) {
                 clip(std::size_t(slot), draw);
             } else {
-                draw_small(std::size_t(slot));
+                draw_fast(std::size_t(slot));
             }
         }
         return;
@@ -835,7 +835,7 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
         }
     }
     for (std::size_t n = 0; n < live_count; ++n) {
-        if (scratch.large[n] == 0) draw_small(n);
+        if (scratch.large[n] == 0) draw_fast(n);
     }
 }
 

@@ -239,8 +239,7 @@ TEST_F(Cli, RasterRenderingMatchesRayCastingAlmostEverywhere) {
         EXPECT_NE(r.out.find(std::string("raster: ") + backend + ", 64 x 48"), std::string::npos)
             << r.out;
         // Only our rasteriser reports what it did with the triangles.
-        EXPECT_EQ(r.out.find("hidden before set-up") != std::string::npos,
-                  std::string(backend) == "soft")
+        EXPECT_EQ(r.out.find("batches culled") != std::string::npos, std::string(backend) == "soft")
             << r.out;
         const std::string a = slurp(ids), b = slurp(bvh_ids);
         ASSERT_EQ(a.size(), b.size());
