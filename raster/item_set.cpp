@@ -34,6 +34,7 @@ void ItemSet::build(const scene::Scene& scene) {
             }
         }
     }
+    bool finite = true;
     const std::size_t batches = batch_count();
     const std::size_t padded_batches = (batches + kPadding - 1) / kPadding * kPadding;
     for (int axis = 0; axis < 3; ++axis) {
@@ -46,6 +47,7 @@ void ItemSet::build(const scene::Scene& scene) {
             for (std::size_t k = b * kBatch; k < std::min(ids_.size(), b * kBatch + kBatch); ++k) {
                 for (int corner = 0; corner < 3; ++corner) {
                     const float c = coords_[std::size_t(corner * 3 + axis)][k];
+                    finite = finite && std::isfinite(c);
                     low = std::min(low, c);
                     high = std::max(high, c);
                 }
@@ -55,11 +57,7 @@ void ItemSet::build(const scene::Scene& scene) {
             max_magnitude_ = std::max({max_magnitude_, std::abs(low), std::abs(high)});
         }
     }
-    for (const auto& c : coords_) {
-        if (!std::all_of(c.begin(), c.end(), [](float v) { return std::isfinite(v); })) {
-            max_magnitude_ = INFINITY;
-        }
-    }
+    if (!finite) max_magnitude_ = INFINITY;
 }
 
 }  // namespace rc5d::raster
