@@ -448,7 +448,8 @@ struct SpanConstants {
 // covered, `plane` holds the plane's depth there and `old_d` the depth bits
 // the pixels hold, which are returned as they are after. pixel_depth and
 // the depth rule, in vectors: Max and Min are its clamps' a > b ? a : b and
-// a < b ? a : b on every target; the ids are read only on a tie.
+// a < b ? a : b on every target while b (a bound, finite) is not NaN; the
+// ids are read only on a tie.
 template <typename Mask>
 HWY_INLINE VI write_pixels(const SpanConstants& c, Mask inside, VF plane, VI old_d,
                            std::int32_t* depth, std::int32_t* owner) {
