@@ -15,11 +15,13 @@ void GlItemDrawer::draw(const ItemSet& items, const View& view, ItemBuffer& out)
     const std::size_t n = items.size();
     vertices_.resize(n * 9);
     colours_.resize(n * 12);
+    // In ascending id order: with LESS, the earlier of equal depths wins.
     for (std::size_t k = 0; k < n; ++k) {
-        const std::uint32_t id = items.ids()[k];
+        const std::size_t at = items.by_id()[k];
+        const std::uint32_t id = items.ids()[at];
         for (int c = 0; c < 3; ++c) {
             for (int axis = 0; axis < 3; ++axis) {
-                vertices_[k * 9 + std::size_t(c * 3 + axis)] = items.corner(c, axis)[k];
+                vertices_[k * 9 + std::size_t(c * 3 + axis)] = items.corner(c, axis)[at];
             }
             for (int byte = 0; byte < 4; ++byte) {
                 colours_[k * 12 + std::size_t(c * 4 + byte)] =

@@ -1,10 +1,13 @@
-// The triangles one render draws, laid out for the renderers: ids in
-// ascending order (so that "on equal depth the smaller id wins" is also "the
-// earlier one wins"), and their corners as structure-of-arrays floats, padded
-// for the widest vector, with a bounding box per batch of kBatch consecutive
-// triangles (SoftRenderer drops a batch whose box a view cannot see).
-// Degenerate triangles are left out: nothing reports them. Build once per
-// candidate set, render it from many views.
+// The triangles one render draws, laid out for the renderers: their corners
+// as structure-of-arrays floats, padded for the widest vector, with a
+// bounding box per batch of kBatch consecutive triangles (SoftRenderer drops
+// a batch whose box a view cannot see). They are stored in a spatially
+// coherent order (Morton order of their centroids, unless the ids' own
+// order gives smaller batch boxes), so ids() is not sorted; by_id() gives
+// them in ascending id order, which a renderer whose depth test lets the
+// earlier of equal depths win (OpenGL's LESS) must draw in. Degenerate
+// triangles are left out: nothing reports them. Build once per candidate
+// set, render it from many views.
 #pragma once
 
 #include <array>
@@ -32,7 +35,10 @@ public:
 
     [[nodiscard]] std::size_t size() const { return ids_.size(); }
     [[nodiscard]] bool empty() const { return ids_.empty(); }
+    // The ids in storage order (distinct).
     [[nodiscard]] std::span<const std::uint32_t> ids() const { return ids_; }
+    // Storage indices in ascending id order: ids()[by_id()[0]] is the least.
+    [[nodiscard]] std::span<const std::uint32_t> by_id() const { return by_id_; }
     // Coordinate `axis` (0..2) of corner `corner` (0..2) for every triangle,
     // size() valid entries then zeros up to a multiple of kPadding.
     [[nodiscard]] const float* corner(int corner, int axis) const {
@@ -57,6 +63,7 @@ private:
     void build(const scene::Scene& scene);
 
     std::vector<std::uint32_t> ids_;
+    std::vector<std::uint32_t> by_id_;
     std::array<std::vector<float>, 9> coords_;
     std::array<std::vector<float>, 3> box_lo_, box_hi_;
     float max_magnitude_ = 0.0f;

@@ -104,19 +104,29 @@ void draw_single_pixels(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI
     }
 }
 
-// The six planes of the view volume as tests on a box: plane k is
-// a_k . P + c_k, a sum of two rows of the clip transform (x + w >= 0 is the
-// left plane, w - e >= 0 the near one, e >= 0 the far one), and a box all of
-// whose points give less than -margin lies wholly outside it. Every corner
-// in it is then outside in the front end's float arithmetic too: margin,
-// 2^-18 of the largest sum of term magnitudes any corner of the set can
-// have, is far above the rounding of both computations (below 16 float
-// ulps of that sum).
-struct BatchPlanes {
+// Tests on the batches' boxes, 16 batches at a time, each of which drops
+// only batches that the front end would find draw nothing.
+//
+// The six planes of the view volume: plane k is a_k . P + c_k, a sum of two
+// rows of the clip transform (x + w >= 0 is the left plane, w - e >= 0 the
+// near one, e >= 0 the far one), and a box all of whose points give less
+// than -margin lies wholly outside it. Every corner in it is then outside in
+// the front end's float arithmetic too: margin, 2^-18 of the largest sum of
+// term magnitudes any corner of the set can have, is far above the rounding
+// of both computations (below 16 float ulps of that sum).
+//
+// The box's projection: with w above the margin everywhere in it, the
+// x / w and y / w of its points lie between those of its clip intervals'
+// ends, and so do those of every corner, and of every piece clipping cuts,
+// the same margin and a slack on the snapped positions covering the
+// rounding. When no pixel centre lies in that rectangle, no triangle's
+// snapped box holds one, and setup_triangle would reject each of them.
+struct BatchTests {
     VF a[6][3], c[6];
-    VF neg_margin;
+    VF row[3][3], row_c[3];  // rows x, y, w of the clip transform
+    VF margin, neg_margin;
 
-    BatchPlanes(const ViewConstants& vc, float max_magnitude) {
+    BatchTests(const ViewConstants& vc, float max_magnitude) {
         const DF df;
         // (row, sign of the row, other row, its sign): x, y, e, w are 0..3.
         constexpr int kPlanes[6][4] = {{0, 1, 3, 1},  {3, 1, 0, -1}, {1, 1, 3, 1},
@@ -127,7 +137,8 @@ struct BatchPlanes {
             for (int r = 0; r < 4; ++r) largest = std::max(largest, std::abs(double(vc.m[r][col])));
             terms += 2.0 * largest * (col < 3 ? double(max_magnitude) : 1.0);
         }
-        neg_margin = hn::Set(df, -static_cast<float>(terms * 0x1p-18));
+        margin = hn::Set(df, static_cast<float>(terms * 0x1p-18));
+        neg_margin = hn::Neg(margin);
         for (int k = 0; k < 6; ++k) {
             const auto& p = kPlanes[k];
             for (int col = 0; col < 4; ++col) {
@@ -140,26 +151,91 @@ struct BatchPlanes {
                 }
             }
         }
+        constexpr int kRows[3] = {0, 1, 3};
+        for (int r = 0; r < 3; ++r) {
+            for (int col = 0; col < 3; ++col) row[r][col] = hn::Set(df, vc.m[kRows[r]][col]);
+            row_c[r] = hn::Set(df, vc.m[kRows[r]][3]);
+        }
     }
 
-    // Lanes for the batches from `group` on whose box is outside a plane.
-    [[nodiscard]] auto outside(const ItemSet& items, std::size_t group) const {
-        const DF df;
+    struct Boxes {
         VF lo[3], hi[3];
+    };
+    [[nodiscard]] static Boxes load(const ItemSet& items, std::size_t group) {
+        const DF df;
+        Boxes b;
         for (int axis = 0; axis < 3; ++axis) {
-            lo[axis] = hn::LoadU(df, items.batch_lo(axis) + group);
-            hi[axis] = hn::LoadU(df, items.batch_hi(axis) + group);
+            b.lo[axis] = hn::LoadU(df, items.batch_lo(axis) + group);
+            b.hi[axis] = hn::LoadU(df, items.batch_hi(axis) + group);
         }
-        auto out = hn::FirstN(df, 0);
+        return b;
+    }
+
+    // Lanes whose box is outside a plane.
+    [[nodiscard]] auto outside(const Boxes& b) const {
+        auto out = hn::FirstN(DF(), 0);
         for (int k = 0; k < 6; ++k) {
             VF most = c[k];
             for (int axis = 0; axis < 3; ++axis) {
-                most = hn::Add(
-                    most, hn::Max(hn::Mul(a[k][axis], lo[axis]), hn::Mul(a[k][axis], hi[axis])));
+                most = hn::Add(most, hn::Max(hn::Mul(a[k][axis], b.lo[axis]),
+                                             hn::Mul(a[k][axis], b.hi[axis])));
             }
             out = hn::Or(out, hn::Lt(most, neg_margin));
         }
         return out;
+    }
+
+    // Lanes whose box projects between pixel centres (or off the viewport).
+    [[nodiscard]] auto between_centres(const ViewConstants& vc, const Boxes& b) const {
+        const DF df;
+        VF lo[3], hi[3];  // x, y, w over the box, widened by the margin
+        for (int r = 0; r < 3; ++r) {
+            lo[r] = hi[r] = row_c[r];
+            for (int axis = 0; axis < 3; ++axis) {
+                const VF p = hn::Mul(row[r][axis], b.lo[axis]);
+                const VF q = hn::Mul(row[r][axis], b.hi[axis]);
+                lo[r] = hn::Add(lo[r], hn::Min(p, q));
+                hi[r] = hn::Add(hi[r], hn::Max(p, q));
+            }
+            lo[r] = hn::Sub(lo[r], margin);
+            hi[r] = hn::Add(hi[r], margin);
+        }
+        const VF zero = hn::Zero(df);
+        const auto ahead = hn::Gt(lo[2], zero);
+        const VF w_lo = hn::IfThenElse(ahead, lo[2], hn::Set(df, 1.0f));  // no 0 / 0
+        const VF w_hi = hn::IfThenElse(ahead, hi[2], hn::Set(df, 1.0f));
+        const auto quotient_range = [&](int r, VF& least, VF& most) {
+            least = hn::Min(hn::Div(lo[r], w_lo), hn::Div(lo[r], w_hi));
+            most = hn::Max(hn::Div(hi[r], w_lo), hn::Div(hi[r], w_hi));
+        };
+        VF nx0, nx1, ny0, ny1;
+        quotient_range(0, nx0, nx1);
+        quotient_range(1, ny0, ny1);
+        // Snapped-position bounds as project() forms them (rows run down, so
+        // y swaps its ends), in 1/256 pixel.
+        const VF half = hn::Set(df, 0.5f), scale = hn::Set(df, float(kSubpixelScale));
+        const auto snapped = [&](VF ndc, float half_size) {
+            const VF h = hn::Set(df, half_size);
+            return hn::Mul(hn::Sub(hn::Add(hn::Mul(ndc, h), h), half), scale);
+        };
+        const auto centre_between = [&](VF s0, VF s1, float half_size, int size) {
+            // 1/16 pixel plus 2^-17 of the positions' size: far above the
+            // rounding of either computation.
+            const VF relative = hn::Set(df, 0x1p-17f);
+            const VF base = hn::Set(df, 16.0f + half_size * float(kSubpixelScale) * 0x1p-17f);
+            const VF slack = hn::Add(base, hn::Mul(relative, hn::Max(hn::Abs(s0), hn::Abs(s1))));
+            const VF inv = hn::Set(df, 1.0f / float(kSubpixelScale));
+            const VF first = hn::Max(zero, hn::Ceil(hn::Mul(hn::Sub(s0, slack), inv)));
+            const VF last =
+                hn::Min(hn::Set(df, float(size - 1)), hn::Floor(hn::Mul(hn::Add(s1, slack), inv)));
+            return hn::Gt(first, last);  // false for NaN
+        };
+        const auto none_x = centre_between(snapped(nx0, vc.half_width), snapped(nx1, vc.half_width),
+                                           vc.half_width, vc.width);
+        const auto none_y =
+            centre_between(snapped(hn::Neg(ny1), vc.half_height),
+                           snapped(hn::Neg(ny0), vc.half_height), vc.half_height, vc.height);
+        return hn::And(ahead, hn::Or(none_x, none_y));
     }
 };
 
@@ -396,14 +472,18 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
         live_count += count;
     };
 
-    // Batches whose box lies outside one of the view's planes hold only
-    // triangles that the front end would cull: they are skipped, many at a
-    // time, before any of their corners is read.
-    const BatchPlanes planes(vc, items.max_magnitude());
+    // Batches whose box lies outside one of the view's planes, or projects
+    // between pixel centres, hold only triangles that would draw nothing:
+    // they are skipped, many at a time, before any of their corners is read.
+    const BatchTests tests(vc, items.max_magnitude());
     const std::size_t batches = items.batch_count();
     for (std::size_t group = 0; group < batches; group += lanes) {
-        const auto seen = hn::AndNot(planes.outside(items, group), hn::FirstN(df, batches - group));
-        out.stats.culled_batches += std::min(lanes, batches - group) - hn::CountTrue(df, seen);
+        const BatchTests::Boxes boxes = BatchTests::load(items, group);
+        const auto valid = hn::FirstN(df, batches - group);
+        const auto inside = hn::AndNot(tests.outside(boxes), valid);
+        const auto seen = hn::AndNot(tests.between_centres(vc, boxes), inside);
+        out.stats.culled_batches += std::min(lanes, batches - group) - hn::CountTrue(df, inside);
+        out.stats.empty_batches += hn::CountTrue(df, inside) - hn::CountTrue(df, seen);
         std::uint64_t bits = 0;
         hn::StoreMaskBits(df, seen, reinterpret_cast<std::uint8_t*>(&bits));
         for (; bits != 0; bits &= bits - 1) {

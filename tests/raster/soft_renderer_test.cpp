@@ -11,6 +11,9 @@
 #include <numeric>
 #include <thread>
 
+#include <glm/common.hpp>
+#include <glm/matrix.hpp>
+
 #include "raster/detail/soft_common.h"
 #include "raster/detail/soft_kernels.h"
 #include "raster/soft_renderer.h"
@@ -509,6 +512,157 @@ TEST(ItemSet, BatchBoxesBoundTheirTrianglesExactly) {
     }
     EXPECT_EQ(items.max_magnitude(), magnitude);
     EXPECT_EQ(ItemSet().batch_count(), 0u);
+}
+
+// Sum over the batches of kBatch consecutive triangles, in the order given,
+// of their box's half surface area, from the scene's corners.
+double batch_box_area(const scene::Scene& s, const std::vector<std::uint32_t>& ids) {
+    double total = 0.0;
+    for (std::size_t first = 0; first < ids.size(); first += ItemSet::kBatch) {
+        glm::dvec3 lo(INFINITY), hi(-INFINITY);
+        for (std::size_t k = first; k < std::min(ids.size(), first + ItemSet::kBatch); ++k) {
+            for (const auto& corner : s.vertices(ids[k])) {
+                lo = glm::min(lo, glm::dvec3(corner));
+                hi = glm::max(hi, glm::dvec3(corner));
+            }
+        }
+        const glm::dvec3 e = hi - lo;
+        total += e.x * e.y + e.y * e.z + e.z * e.x;
+    }
+    return total;
+}
+
+// A 48 x 48 grid of quads, its triangles in row order or shuffled.
+scene::Scene grid_scene(bool shuffled) {
+    std::vector<glm::vec3> positions;
+    std::vector<scene::Triangle> triangles;
+    constexpr std::uint32_t kN = 48;
+    for (std::uint32_t y = 0; y <= kN; ++y) {
+        for (std::uint32_t x = 0; x <= kN; ++x) {
+            positions.emplace_back(float(x), float(y), 0.01f * float((x * 7 + y * 3) % 5));
+        }
+    }
+    for (std::uint32_t y = 0; y < kN; ++y) {
+        for (std::uint32_t x = 0; x < kN; ++x) {
+            const std::uint32_t a = y * (kN + 1) + x;
+            triangles.push_back({a, a + 1, a + kN + 1});
+            triangles.push_back({a + 1, a + kN + 2, a + kN + 1});
+        }
+    }
+    if (shuffled) {
+        TestRng rng(59);
+        for (std::size_t k = triangles.size() - 1; k > 0; --k) {
+            std::swap(triangles[k], triangles[rng.below(std::uint32_t(k + 1))]);
+        }
+    }
+    return scene::Scene(std::move(positions), std::move(triangles), "grid");
+}
+
+// The triangles are stored in whichever of id order and Morton order gives
+// the smaller batch boxes, each id once; by_id() lists them by id.
+TEST(ItemSet, StoresTheOrderWithTheSmallerBatchBoxes) {
+    for (const bool shuffled : {false, true}) {
+        const scene::Scene s = grid_scene(shuffled);
+        std::vector<std::uint32_t> some;
+        for (std::uint32_t id = s.triangle_count(); id-- > 0;) {
+            if (id % 5 != 2) some.push_back(id);  // descending, with gaps
+        }
+        const ItemSet items(s, some);
+        std::vector<std::uint32_t> ascending = some;
+        std::sort(ascending.begin(), ascending.end());
+        ASSERT_EQ(items.size(), ascending.size());
+        ASSERT_EQ(items.by_id().size(), ascending.size());
+        for (std::size_t k = 0; k < ascending.size(); ++k) {
+            ASSERT_LT(items.by_id()[k], items.size());
+            EXPECT_EQ(items.ids()[items.by_id()[k]], ascending[k]) << k;
+        }
+        const std::vector<std::uint32_t> stored(items.ids().begin(), items.ids().end());
+        const double area = batch_box_area(s, stored), id_area = batch_box_area(s, ascending);
+        EXPECT_LE(area, id_area) << (shuffled ? "shuffled" : "row order");
+        // A shuffled grid's batches span it; Morton order makes them local.
+        if (shuffled) {
+            EXPECT_LT(area, 0.1 * id_area);
+        }
+    }
+}
+
+// Clusters of 16 tiny triangles, half of them well between pixel centres
+// and half around one (covering it or not, to the fill rule): batches whose
+// corners all project between centres are skipped, the rest drawn, and the
+// picture is the reference's, through orthographic and perspective views.
+TEST(SoftRenderer, BatchesBetweenPixelCentresAreSkippedWithoutChangingAPixel) {
+    scene::Viewpoint vp;
+    vp.fovy_degrees = 50.0;
+    constexpr int kW = 37, kH = 29;
+    const View views[] = {window_view(kW, kH),
+                          camera_view(scene::PinholeCamera(vp, kW, kH), 0.5, 40.0)};
+    for (const View& view : views) {
+        const glm::dmat4 to_world = glm::inverse(view.world_to_clip);
+        // The world point at window position (x, y) (rows down), ndc depth z.
+        auto unproject = [&](double x, double y, double z) {
+            const glm::dvec4 p =
+                to_world * glm::dvec4(2.0 * x / kW - 1.0, 1.0 - 2.0 * y / kH, z, 1.0);
+            return glm::vec3(glm::dvec3(p) / p.w);
+        };
+        TestRng rng(61);
+        std::vector<glm::vec3> positions;
+        std::vector<scene::Triangle> triangles;
+        for (int cluster = 0; cluster < 240; ++cluster) {
+            const double i = double(rng.below(kW - 1)), j = double(rng.below(kH - 1));
+            // Near a centre (i + 0.5, j + 0.5), or near a pixel's corner (i + 1,
+            // j + 1): its corners then lie 0.28 pixel or more from every centre.
+            const bool near_centre = cluster % 2 == 0;
+            const double cx =
+                i + (near_centre ? 0.5 + rng.uniform(-0.1, 0.1) : 1.0 + rng.uniform(-0.1, 0.1));
+            const double cy =
+                j + (near_centre ? 0.5 + rng.uniform(-0.1, 0.1) : 1.0 + rng.uniform(-0.1, 0.1));
+            // One depth per cluster: a box deep along the view projects wider
+            // than its corners do.
+            const double z = rng.uniform(-0.9, 0.9);
+            for (int t = 0; t < 16; ++t) {
+                const auto first = std::uint32_t(positions.size());
+                for (int c = 0; c < 3; ++c) {
+                    positions.push_back(
+                        unproject(cx + rng.uniform(-0.12, 0.12), cy + rng.uniform(-0.12, 0.12), z));
+                }
+                triangles.push_back({first, first + 1, first + 2});
+            }
+        }
+        const scene::Scene s(std::move(positions), std::move(triangles), "clusters");
+        const ItemSet items(s);
+        expect_same_as_reference(items, view, "clusters");
+        // The batches clearly between centres: every corner's window
+        // position, in double, more than 1/4 pixel from a centre's row or
+        // column, on the same side of it.
+        std::size_t between = 0;
+        for (std::size_t b = 0; b < items.batch_count(); ++b) {
+            glm::dvec2 lo(INFINITY), hi(-INFINITY);
+            for (std::size_t k = b * ItemSet::kBatch;
+                 k < std::min(items.size(), (b + 1) * ItemSet::kBatch); ++k) {
+                for (const auto& corner : s.vertices(items.ids()[k])) {
+                    const glm::dvec4 c = view.world_to_clip * glm::dvec4(glm::dvec3(corner), 1.0);
+                    const glm::dvec2 window(0.5 * kW * (c.x / c.w + 1.0),
+                                            0.5 * kH * (1.0 - c.y / c.w));
+                    lo = glm::min(lo, window);
+                    hi = glm::max(hi, window);
+                }
+            }
+            // Centre i + 0.5 lies in [a, b] for some integer i.
+            auto holds_centre = [](double from, double to) {
+                return std::ceil(from - 0.5) <= std::floor(to - 0.5);
+            };
+            const bool no_column = !holds_centre(lo.x - 0.25, hi.x + 0.25);
+            const bool no_row = !holds_centre(lo.y - 0.25, hi.y + 0.25);
+            between += no_column || no_row ? 1 : 0;
+        }
+        SoftRenderer renderer;
+        ItemBuffer out;
+        renderer.render(items, view, out);
+        EXPECT_GE(renderer.last_stats().empty_batches, between);
+        EXPECT_GT(between, items.batch_count() / 4);
+        EXPECT_LT(renderer.last_stats().empty_batches, items.batch_count());
+        EXPECT_GT(out.visible().size(), 50u) << "the clusters around centres are drawn";
+    }
 }
 
 // A lattice of small triangles reaching past every side of the view volume,
