@@ -4,7 +4,8 @@
 // views: real viewpoints and point-sample frusta of random 5D cells, at 32^2
 // to 512^2, drawing the first 1,000 or 10,000 triangles or the whole scene.
 // Soft is checked against its scalar reference and against OSMesa before it
-// is timed; the ratios to soft are printed at the end.
+// is timed; the ratios to soft are printed at the end. Also the cost of
+// building the ItemSet a render takes (itemset/...).
 //
 //   build/release/bench/raster_bench [--benchmark_filter=soft/bunny/camera/1000]
 #include <benchmark/benchmark.h>
@@ -193,6 +194,20 @@ void soft(benchmark::State& state, Case c) {
     report(state, c, items.size());
 }
 
+// Building the ItemSet a render takes (once per candidate set): gathering
+// the corners, choosing the storage order, boxing the batches.
+void item_set(benchmark::State& state, const BenchScene* scene, std::uint32_t triangles) {
+    const auto ids = first_ids(scene->scene, triangles);
+    for (auto _ : state) {
+        const ItemSet items(scene->scene, ids);
+        benchmark::DoNotOptimize(items.corner(0, 0));
+    }
+    state.counters["builds/s"] =
+        benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["Mtris/s"] = benchmark::Counter(double(ids.size()) * 1e-6,
+                                                   benchmark::Counter::kIsIterationInvariantRate);
+}
+
 #if defined(RC5D_HAVE_OSMESA)
 void osmesa(benchmark::State& state, Case c) {
     const auto ids = first_ids(c.scene->scene, c.triangles);
@@ -282,6 +297,13 @@ int main(int argc, char** argv) {
     using namespace rc5d::bench;
     benchmark::Initialize(&argc, argv);
     const auto scenes = load_scenes();
+    for (const auto& s : scenes) {
+        for (std::uint32_t triangles : {1000u, 10000u, 0xFFFFFFFFu}) {
+            const std::string subset = triangles == 0xFFFFFFFFu ? "all" : std::to_string(triangles);
+            benchmark::RegisterBenchmark(("itemset/" + s->name + "/" + subset).c_str(), item_set,
+                                         s.get(), triangles);
+        }
+    }
     for (const auto& s : scenes) {
         for (const auto& [kind, views] :
              {std::pair{"camera", &s->camera}, std::pair{"point", &s->point}}) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <utility>
 
 #include <glm/common.hpp>
 
@@ -25,62 +26,92 @@ ItemSet::ItemSet(const scene::Scene& scene) : ids_(scene.triangle_count()) {
 
 namespace {
 
-// Spreads the low 21 bits of v to every third bit.
-std::uint64_t spread_bits(std::uint64_t v) {
-    v &= 0x1FFFFF;
-    v = (v | v << 32) & 0x001F00000000FFFFull;
-    v = (v | v << 16) & 0x001F0000FF0000FFull;
-    v = (v | v << 8) & 0x100F00F00F00F00Full;
-    v = (v | v << 4) & 0x10C30C30C30C30C3ull;
-    v = (v | v << 2) & 0x1249249249249249ull;
+// Bits of each axis in a Morton code: a 1024^3 grid, far finer than
+// batches of 16 need, and 30 bits, which three radix passes sort.
+constexpr int kMortonBits = 10;
+
+// Spreads the low kMortonBits bits of v to every third bit.
+std::uint32_t spread_bits(std::uint32_t v) {
+    v &= 0x3FF;
+    v = (v | v << 16) & 0x030000FFu;
+    v = (v | v << 8) & 0x0300F00Fu;
+    v = (v | v << 4) & 0x030C30C3u;
+    v = (v | v << 2) & 0x09249249u;
     return v;
 }
 
-// Morton codes of the triangles' centroids on a 2^21 grid over their
-// bounds, in double (the same on every machine). NaN centroids sort last.
-std::vector<std::uint64_t> morton_codes(const scene::Scene& scene,
-                                        std::span<const std::uint32_t> ids) {
-    std::vector<glm::dvec3> centroids(ids.size());
-    glm::dvec3 lo(INFINITY), hi(-INFINITY);
-    for (std::size_t k = 0; k < ids.size(); ++k) {
-        const auto v = scene.vertices(ids[k]);
-        centroids[k] = (glm::dvec3(v[0]) + glm::dvec3(v[1]) + glm::dvec3(v[2])) / 3.0;
-        lo = glm::min(lo, centroids[k]);
-        hi = glm::max(hi, centroids[k]);
-    }
-    constexpr double kCells = double(1 << 21);
-    std::vector<std::uint64_t> codes(ids.size());
-    for (std::size_t k = 0; k < ids.size(); ++k) {
-        std::uint64_t code = 0;
-        for (int axis = 0; axis < 3; ++axis) {
-            const double extent = hi[axis] - lo[axis];
-            const double t = extent > 0.0 ? (centroids[k][axis] - lo[axis]) / extent : 0.0;
-            // !(t >= 0) also catches NaN.
-            const double cell = !(t >= 0.0) ? kCells - 1.0 : std::min(kCells - 1.0, t * kCells);
-            code |= spread_bits(static_cast<std::uint64_t>(cell)) << (2 - axis);
-        }
-        codes[k] = code;
-    }
-    return codes;
+// Twice the centre of the triangle's box (min + max, exact in float but
+// for rounding, the same on every machine).
+glm::vec3 box_sum(const std::array<glm::vec3, 3>& v) {
+    return glm::min(glm::min(v[0], v[1]), v[2]) + glm::max(glm::max(v[0], v[1]), v[2]);
 }
 
-// Sum over the batches of kBatch consecutive triangles (in `order`) of their
-// box's half surface area: what the batch tests cull by.
-double batch_area(const scene::Scene& scene, std::span<const std::uint32_t> ids,
-                  std::span<const std::uint32_t> order, std::size_t batch) {
+// Adds the half surface area of the box of every `kBatch` consecutive
+// triangles that corner(k) gives: what the batch tests cull by.
+template <typename Corners>
+double batch_area(std::size_t n, std::size_t batch, Corners&& corners) {
     double total = 0.0;
-    for (std::size_t first = 0; first < order.size(); first += batch) {
-        glm::dvec3 lo(INFINITY), hi(-INFINITY);
-        for (std::size_t k = first; k < std::min(order.size(), first + batch); ++k) {
-            for (const auto& corner : scene.vertices(ids[order[k]])) {
-                lo = glm::min(lo, glm::dvec3(corner));
-                hi = glm::max(hi, glm::dvec3(corner));
+    for (std::size_t first = 0; first < n; first += batch) {
+        glm::vec3 lo(INFINITY), hi(-INFINITY);
+        for (std::size_t k = first; k < std::min(n, first + batch); ++k) {
+            for (const glm::vec3& c : corners(k)) {
+                lo = glm::min(lo, c);
+                hi = glm::max(hi, c);
             }
         }
-        const glm::dvec3 e = hi - lo;
+        const glm::dvec3 e = glm::dvec3(hi) - glm::dvec3(lo);
         total += e.x * e.y + e.y * e.z + e.z * e.x;
     }
     return total;
+}
+
+// The places of `ids` in Morton order of their boxes' centres on a 1024^3
+// grid over the set, ties in id order (float arithmetic in a fixed order;
+// a NaN centre goes to the last cell). A stable radix sort of (code, place)
+// keys: a comparison sort of such codes mispredicts most of its branches.
+std::vector<std::uint32_t> morton_order(const scene::Scene& scene,
+                                        std::span<const std::uint32_t> ids) {
+    glm::vec3 lo(INFINITY), hi(-INFINITY);
+    for (const std::uint32_t id : ids) {
+        const glm::vec3 c = box_sum(scene.vertices(id));
+        lo = glm::min(lo, c);
+        hi = glm::max(hi, c);
+    }
+    constexpr float kLastCell = float((1 << kMortonBits) - 1);
+    glm::vec3 scale(0.0f);
+    for (int axis = 0; axis < 3; ++axis) {
+        const double extent = double(hi[axis]) - double(lo[axis]);
+        if (extent > 0.0) scale[axis] = static_cast<float>(double(kLastCell) / extent);
+    }
+    std::vector<std::uint64_t> keys(ids.size()), sorted(ids.size());
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+        const glm::vec3 c = box_sum(scene.vertices(ids[k]));
+        std::uint32_t code = 0;
+        for (int axis = 0; axis < 3; ++axis) {
+            const float t = (c[axis] - lo[axis]) * scale[axis];
+            // !(t >= 0) also catches NaN.
+            const float cell = !(t >= 0.0f) ? kLastCell : std::min(kLastCell, t);
+            code |= spread_bits(static_cast<std::uint32_t>(cell)) << (2 - axis);
+        }
+        keys[k] = std::uint64_t{code} << 32 | k;
+    }
+    constexpr int kDigit = kMortonBits;  // three passes over the 30-bit code
+    std::vector<std::uint32_t> count(std::size_t{1} << kDigit);
+    for (int pass = 0; pass < 3; ++pass) {
+        const int shift = 32 + pass * kDigit;
+        const auto digit = [&](std::uint64_t key) {
+            return std::size_t(key >> shift) & ((std::size_t{1} << kDigit) - 1);
+        };
+        std::fill(count.begin(), count.end(), 0u);
+        for (const std::uint64_t key : keys) ++count[digit(key)];
+        std::uint32_t sum = 0;
+        for (std::uint32_t& c : count) sum += std::exchange(c, sum);
+        for (const std::uint64_t key : keys) sorted[count[digit(key)]++] = key;
+        keys.swap(sorted);
+    }
+    std::vector<std::uint32_t> order(ids.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<std::uint32_t>(keys[k]);
+    return order;
 }
 
 }  // namespace
@@ -89,40 +120,55 @@ void ItemSet::build(const scene::Scene& scene) {
     // The renderers keep ids in int32 lanes.
     RC5D_CHECK_LT(scene.triangle_count(), std::uint32_t{1} << 31);
     std::erase_if(ids_, [&](std::uint32_t id) { return scene.is_degenerate(id); });
+    const std::size_t n = ids_.size();
+    const std::size_t padded = (n + kPadding - 1) / kPadding * kPadding;
+    for (auto& c : coords_) c.assign(padded, 0.0f);
+    // Stores the triangles in `order` (places in ids_, ascending; empty:
+    // as they are).
+    const auto store = [&](std::span<const std::uint32_t> order) {
+        for (std::size_t k = 0; k < n; ++k) {
+            const auto v = scene.vertices(ids_[order.empty() ? k : order[k]]);
+            for (int corner = 0; corner < 3; ++corner) {
+                for (int axis = 0; axis < 3; ++axis) {
+                    coords_[std::size_t(corner * 3 + axis)][k] = v[std::size_t(corner)][axis];
+                }
+            }
+        }
+    };
+    const auto stored_corners = [&](std::size_t k) {
+        std::array<glm::vec3, 3> v;
+        for (int corner = 0; corner < 3; ++corner) {
+            for (int axis = 0; axis < 3; ++axis) {
+                v[std::size_t(corner)][axis] = coords_[std::size_t(corner * 3 + axis)][k];
+            }
+        }
+        return v;
+    };
     // Storage order: the triangles' Morton order when that makes the batch
     // boxes smaller in all (a mesh whose file order wanders), else id order
     // (a scene already written out part by part, whose large triangles
     // Morton order would scatter). Ties keep id order.
-    std::vector<std::uint32_t> order(ids_.size());
-    std::iota(order.begin(), order.end(), 0u);
-    if (ids_.size() > kBatch) {
-        const std::vector<std::uint64_t> codes = morton_codes(scene, ids_);
-        std::vector<std::uint32_t> morton = order;
-        std::sort(morton.begin(), morton.end(), [&](std::uint32_t a, std::uint32_t b) {
-            return codes[a] < codes[b] || (codes[a] == codes[b] && a < b);
-        });
-        if (batch_area(scene, ids_, morton, kBatch) < batch_area(scene, ids_, order, kBatch)) {
-            order = std::move(morton);
-        }
+    std::vector<std::uint32_t> order;
+    if (n > kBatch) {
+        const double id_area =
+            batch_area(n, kBatch, [&](std::size_t k) { return scene.vertices(ids_[k]); });
+        order = morton_order(scene, ids_);
+        store(order);
+        if (!(batch_area(n, kBatch, stored_corners) < id_area)) order.clear();
     }
-    std::vector<std::uint32_t> ascending = std::move(ids_);
-    ids_.resize(ascending.size());
-    by_id_.resize(ascending.size());
-    for (std::size_t k = 0; k < order.size(); ++k) {
-        ids_[k] = ascending[order[k]];
-        by_id_[order[k]] = static_cast<std::uint32_t>(k);
+    if (order.empty()) store({});
+    by_id_.resize(n);
+    if (order.empty()) {
+        std::iota(by_id_.begin(), by_id_.end(), 0u);
+    } else {
+        std::vector<std::uint32_t> ascending = std::move(ids_);
+        ids_.resize(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            ids_[k] = ascending[order[k]];
+            by_id_[order[k]] = static_cast<std::uint32_t>(k);
+        }
     }
 
-    const std::size_t padded = (ids_.size() + kPadding - 1) / kPadding * kPadding;
-    for (auto& c : coords_) c.assign(padded, 0.0f);
-    for (std::size_t k = 0; k < ids_.size(); ++k) {
-        const auto v = scene.vertices(ids_[k]);
-        for (int corner = 0; corner < 3; ++corner) {
-            for (int axis = 0; axis < 3; ++axis) {
-                coords_[std::size_t(corner * 3 + axis)][k] = v[std::size_t(corner)][axis];
-            }
-        }
-    }
     bool finite = true;
     const std::size_t batches = batch_count();
     const std::size_t padded_batches = (batches + kPadding - 1) / kPadding * kPadding;
