@@ -35,13 +35,77 @@ using DI = hn::RebindToSigned<DF>;
 using VF = hn::Vec<DF>;
 using VI = hn::Vec<DI>;
 
+// setup_depth's plane (d_origin, d_dx, d_dy) for the lanes `needed` of
+// corners x, y, d (oriented for positive area) and box origin i0, j0: the
+// same double operations in the same order, a half vector at a time (each
+// half only if it holds a needed lane), so the same bits. The other lanes
+// give what they give.
+template <typename Mask>
+void depth_planes(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI i0, VI j0, Mask needed,
+                  VF& origin, VF& step_x, VF& step_y) {
+    const DF df;
+#if HWY_TARGET == HWY_SCALAR
+    // One lane: the scalar code itself.
+    (void)needed;
+    const SnappedVertex v[3] = {{hn::GetLane(x[0]), hn::GetLane(y[0]), hn::GetLane(d[0])},
+                                {hn::GetLane(x[1]), hn::GetLane(y[1]), hn::GetLane(d[1])},
+                                {hn::GetLane(x[2]), hn::GetLane(y[2]), hn::GetLane(d[2])}};
+    TriangleSetup t{};
+    t.i0 = hn::GetLane(i0);
+    t.j0 = hn::GetLane(j0);
+    setup_depth(v, t);
+    origin = hn::Set(df, t.d_origin);
+    step_x = hn::Set(df, t.d_dx);
+    step_y = hn::Set(df, t.d_dy);
+#else
+    const hn::Half<DF> dfh;
+    const hn::Half<DI> dih;
+    const hn::Repartition<double, DF> dd;
+    using VD = hn::Vec<decltype(dd)>;
+    const VD scale = hn::Set(dd, double(kSubpixelScale)), one = hn::Set(dd, 1.0);
+    std::uint64_t bits = 0;
+    hn::StoreMaskBits(df, hn::RebindMask(df, needed), reinterpret_cast<std::uint8_t*>(&bits));
+    const std::size_t half_lanes = hn::Lanes(dfh);
+    hn::Vec<decltype(dfh)> half_result[3][2];
+    for (int half = 0; half < 2; ++half) {
+        if ((bits >> (half * half_lanes) & ((std::uint64_t{1} << half_lanes) - 1)) == 0) {
+            for (auto& r : half_result) r[half] = hn::Zero(dfh);
+            continue;
+        }
+        const auto wide_i = [&](VI v) {
+            return hn::PromoteTo(dd, half == 0 ? hn::LowerHalf(dih, v) : hn::UpperHalf(dih, v));
+        };
+        const auto wide_f = [&](VF v) {
+            return hn::PromoteTo(dd, half == 0 ? hn::LowerHalf(dfh, v) : hn::UpperHalf(dfh, v));
+        };
+        const VD x0 = wide_i(x[0]), y0 = wide_i(y[0]), d0 = wide_f(d[0]);
+        const VD x1 = hn::Sub(wide_i(x[1]), x0), y1 = hn::Sub(wide_i(y[1]), y0);
+        const VD x2 = hn::Sub(wide_i(x[2]), x0), y2 = hn::Sub(wide_i(y[2]), y0);
+        const VD d1 = hn::Sub(wide_f(d[1]), d0), d2 = hn::Sub(wide_f(d[2]), d0);
+        // area2() in int64 is exact, and so is this (products below 2^47).
+        const VD inverse_area = hn::Div(one, hn::Sub(hn::Mul(x1, y2), hn::Mul(x2, y1)));
+        const VD a = hn::Mul(hn::Sub(hn::Mul(d1, y2), hn::Mul(d2, y1)), inverse_area);
+        const VD b = hn::Mul(hn::Sub(hn::Mul(x1, d2), hn::Mul(x2, d1)), inverse_area);
+        const VD at_origin =
+            hn::Add(hn::Add(d0, hn::Mul(a, hn::Sub(hn::Mul(wide_i(i0), scale), x0))),
+                    hn::Mul(b, hn::Sub(hn::Mul(wide_i(j0), scale), y0)));
+        half_result[0][half] = hn::DemoteTo(dfh, at_origin);
+        half_result[1][half] = hn::DemoteTo(dfh, hn::Mul(a, scale));
+        half_result[2][half] = hn::DemoteTo(dfh, hn::Mul(b, scale));
+    }
+    origin = hn::Combine(df, half_result[0][1], half_result[0][0]);
+    step_x = hn::Combine(df, half_result[1][1], half_result[1][0]);
+    step_y = hn::Combine(df, half_result[2][1], half_result[2][0]);
+#endif
+}
+
 // Draws the one-pixel triangles of a batch (lanes `single`: fast route, box
 // holding the one pixel centre (i0, j0)), deciding coverage in SIMD. It makes
 // exactly setup_triangle's decisions: a one-pixel box means every corner lies
 // within 256 units of that centre, so with r = corner - centre the edge
 // function there is -(dX r_a.y - dY r_a.x) (no rounding: 256 D - C), and the
-// area and edge products fit in 32 bits. Depth and the write are shared
-// scalar code, lane by lane.
+// area and edge products fit in 32 bits. The depth planes are found in
+// vectors too (depth_planes); the write is shared scalar code, lane by lane.
 template <typename Mask>
 void draw_single_pixels(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI i0, VI j0,
                         Mask single, const std::uint32_t* ids, Framebuffer& fb) {
@@ -78,27 +142,34 @@ void draw_single_pixels(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI
     }
     if (hn::AllFalse(di, inside)) return;
 
-    // Per covered lane: the oriented corners back in absolute units.
-    constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(float);
-    alignas(64) std::int32_t lx[3][kMax], ly[3][kMax], pi[kMax], pj[kMax], mask[kMax];
-    alignas(64) float ld[3][kMax];
+    // The oriented corners back in absolute units, and their depth plane.
+    VI ax[3], ay[3];
     for (int k = 0; k < 3; ++k) {
-        hn::Store(hn::Add(rx[k], cx), di, lx[k]);
-        hn::Store(hn::Add(ry[k], cy), di, ly[k]);
-        hn::Store(rd[k], df, ld[k]);
+        ax[k] = hn::Add(rx[k], cx);
+        ay[k] = hn::Add(ry[k], cy);
     }
+    VF origin, step_x, step_y;
+    depth_planes(ax, ay, rd, i0, j0, inside, origin, step_x, step_y);
+    constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(float);
+    alignas(64) std::int32_t pi[kMax], pj[kMax], mask[kMax];
+    alignas(64) float ld[3][kMax], po[kMax], px[kMax], py[kMax];
+    for (int k = 0; k < 3; ++k) hn::Store(rd[k], df, ld[k]);
+    hn::Store(origin, df, po);
+    hn::Store(step_x, df, px);
+    hn::Store(step_y, df, py);
     hn::Store(i0, di, pi);
     hn::Store(j0, di, pj);
     hn::Store(hn::VecFromMask(di, inside), di, mask);
     for (std::size_t lane = 0; lane < hn::Lanes(di); ++lane) {
         if (mask[lane] == 0) continue;
-        const SnappedVertex v[3] = {{lx[0][lane], ly[0][lane], ld[0][lane]},
-                                    {lx[1][lane], ly[1][lane], ld[1][lane]},
-                                    {lx[2][lane], ly[2][lane], ld[2][lane]}};
         TriangleSetup t{};
         t.i0 = t.i1 = pi[lane];
         t.j0 = t.j1 = pj[lane];
-        setup_depth(v, t);
+        t.d_origin = po[lane];
+        t.d_dx = px[lane];
+        t.d_dy = py[lane];
+        t.d_min = std::min({ld[0][lane], ld[1][lane], ld[2][lane]});
+        t.d_max = std::max({ld[0][lane], ld[1][lane], ld[2][lane]});
         t.id = static_cast<std::int32_t>(ids[lane]);
         write_pixel(t, 0, 0, fb);
     }
@@ -391,6 +462,7 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
             clip_i, hn::And(live_i, hn::And(hn::Gt(small_limit, hn::Sub(max_x, min_x)),
                                             hn::Gt(small_limit, hn::Sub(max_y, min_y)))));
         VI edge_f[3], edge_sx[3], edge_sy[3];
+        VF plane_origin, plane_dx, plane_dy;
         if (!hn::AllFalse(di, small)) {
             const VI area = hn::Sub(
                 hn::Mul(hn::Sub(snapped_x[1], snapped_x[0]), hn::Sub(snapped_y[2], snapped_y[0])),
@@ -427,6 +499,8 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
                 edge_sx[k] = hn::Neg(dy);
                 edge_sy[k] = dx;
             }
+            depth_planes(snapped_x, snapped_y, snapped_d, i0, j0, hn::And(small, live_i),
+                         plane_origin, plane_dx, plane_dy);
         }
         if (hn::AllFalse(di, live_i)) return;
 
@@ -468,6 +542,9 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
                 put_i(edge_sx[k], out.step_x[k]);
                 put_i(edge_sy[k], out.step_y[k]);
             }
+            put_f(plane_origin, out.d_origin);
+            put_f(plane_dx, out.d_dx);
+            put_f(plane_dy, out.d_dy);
         }
         live_count += count;
     };
@@ -832,7 +909,11 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
             setup.step_y[e] = scratch.step_y[e][n];
         }
         setup.fits_int32 = true;
-        setup_depth(snapped, setup);
+        setup.d_origin = scratch.d_origin[n];
+        setup.d_dx = scratch.d_dx[n];
+        setup.d_dy = scratch.d_dy[n];
+        setup.d_min = std::min({snapped[0].d, snapped[1].d, snapped[2].d});
+        setup.d_max = std::max({snapped[0].d, snapped[1].d, snapped[2].d});
         setup.id = id;
         return true;
     };

@@ -25,10 +25,11 @@ struct FrontEndScratch {
     std::vector<std::int32_t> x[3], y[3];
     std::vector<float> d[3];
     std::vector<std::int32_t> route;  // SlotRoute
-    // For kSmall: the pixel box and the edge functions, as setup_triangle
-    // would find them (it is not called for these).
+    // For kSmall: the pixel box, the edge functions and the depth plane, as
+    // setup_triangle would find them (it is not called for these).
     std::vector<std::int32_t> i0, i1, j0, j1;
     std::vector<std::int32_t> f[3], step_x[3], step_y[3];
+    std::vector<float> d_origin, d_dx, d_dy;
     // Reversed depth of the nearest corner (2 for triangles to clip, which
     // reach the near plane), and whether the box is large (or the triangle
     // is clipped): large ones are drawn first, nearest first, so that they
@@ -57,6 +58,7 @@ struct FrontEndScratch {
             step_x[k].resize(room);
             step_y[k].resize(room);
         }
+        for (auto* v : {&d_origin, &d_dx, &d_dy}) v->resize(room);
         nearest.resize(room);
         large.resize(room);
     }
