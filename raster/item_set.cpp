@@ -40,14 +40,14 @@ std::uint32_t spread_bits(std::uint32_t v) {
     return v;
 }
 
-// Twice the centre of the triangle's box (min + max, exact in float but
-// for rounding, the same on every machine).
+// Twice the centre of the triangle's box: min + max, in float.
 glm::vec3 box_sum(const std::array<glm::vec3, 3>& v) {
     return glm::min(glm::min(v[0], v[1]), v[2]) + glm::max(glm::max(v[0], v[1]), v[2]);
 }
 
-// Adds the half surface area of the box of every `kBatch` consecutive
-// triangles that corner(k) gives: what the batch tests cull by.
+// The sum over every `batch` consecutive triangles (corners(k) gives
+// triangle k's corners) of their box's half surface area: what the batch
+// tests cull by.
 template <typename Corners>
 double batch_area(std::size_t n, std::size_t batch, Corners&& corners) {
     double total = 0.0;

@@ -2,7 +2,7 @@
 // as structure-of-arrays floats, padded for the widest vector, with a
 // bounding box per batch of kBatch consecutive triangles (SoftRenderer drops
 // a batch whose box a view cannot see). They are stored in a spatially
-// coherent order (Morton order of their centroids, unless the ids' own
+// coherent order (Morton order of their boxes' centres, unless the ids' own
 // order gives smaller batch boxes), so ids() is not sorted; by_id() gives
 // them in ascending id order, which a renderer whose depth test lets the
 // earlier of equal depths win (OpenGL's LESS) must draw in. Degenerate

@@ -175,7 +175,7 @@ void draw_single_pixels(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI
     }
 }
 
-// Tests on the batches' boxes, 16 batches at a time, each of which drops
+// Tests on the batches' boxes, a vector of batches at a time, each of which drops
 // only batches that the front end would find draw nothing.
 //
 // The six planes of the view volume: plane k is a_k . P + c_k, a sum of two
