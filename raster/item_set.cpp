@@ -47,14 +47,22 @@ glm::vec3 box_sum(const std::array<glm::vec3, 3>& v) {
 
 // The sum over every `batch` consecutive triangles (corners(k) gives
 // triangle k's corners) of their box's half surface area: what the batch
-// tests cull by.
+// tests cull by. With `centres`, also the bounds of the triangles' box_sum.
 template <typename Corners>
-double batch_area(std::size_t n, std::size_t batch, Corners&& corners) {
+double batch_area(std::size_t n, std::size_t batch, Corners&& corners,
+                  std::pair<glm::vec3, glm::vec3>* centres = nullptr) {
     double total = 0.0;
+    glm::vec3 centre_lo(INFINITY), centre_hi(-INFINITY);
     for (std::size_t first = 0; first < n; first += batch) {
         glm::vec3 lo(INFINITY), hi(-INFINITY);
         for (std::size_t k = first; k < std::min(n, first + batch); ++k) {
-            for (const glm::vec3& c : corners(k)) {
+            const std::array<glm::vec3, 3> v = corners(k);
+            if (centres != nullptr) {
+                const glm::vec3 c = box_sum(v);
+                centre_lo = glm::min(centre_lo, c);
+                centre_hi = glm::max(centre_hi, c);
+            }
+            for (const glm::vec3& c : v) {
                 lo = glm::min(lo, c);
                 hi = glm::max(hi, c);
             }
@@ -62,27 +70,30 @@ double batch_area(std::size_t n, std::size_t batch, Corners&& corners) {
         const glm::dvec3 e = glm::dvec3(hi) - glm::dvec3(lo);
         total += e.x * e.y + e.y * e.z + e.z * e.x;
     }
+    if (centres != nullptr) *centres = {centre_lo, centre_hi};
     return total;
 }
 
 // The places of `ids` in Morton order of their boxes' centres on a 1024^3
-// grid over the set, ties in id order (float arithmetic in a fixed order;
-// a NaN centre goes to the last cell). A stable radix sort of (code, place)
-// keys: a comparison sort of such codes mispredicts most of its branches.
+// grid over `bounds` (theirs), ties in id order (float arithmetic in a fixed
+// order; a NaN centre goes to the last cell). A stable radix sort of (code,
+// place) keys: a comparison sort of such codes mispredicts most of its
+// branches.
 std::vector<std::uint32_t> morton_order(const scene::Scene& scene,
-                                        std::span<const std::uint32_t> ids) {
-    glm::vec3 lo(INFINITY), hi(-INFINITY);
-    for (const std::uint32_t id : ids) {
-        const glm::vec3 c = box_sum(scene.vertices(id));
-        lo = glm::min(lo, c);
-        hi = glm::max(hi, c);
-    }
+                                        std::span<const std::uint32_t> ids,
+                                        const std::pair<glm::vec3, glm::vec3>& bounds) {
+    const auto& [lo, hi] = bounds;
     constexpr float kLastCell = float((1 << kMortonBits) - 1);
     glm::vec3 scale(0.0f);
     for (int axis = 0; axis < 3; ++axis) {
         const double extent = double(hi[axis]) - double(lo[axis]);
         if (extent > 0.0) scale[axis] = static_cast<float>(double(kLastCell) / extent);
     }
+    constexpr std::size_t kDigits = 3, kBuckets = std::size_t{1} << kMortonBits;
+    std::vector<std::uint32_t> count(kDigits * kBuckets, 0u);
+    const auto digit = [&](std::uint64_t key, std::size_t pass) {
+        return std::size_t(key >> (32 + pass * kMortonBits)) & (kBuckets - 1);
+    };
     std::vector<std::uint64_t> keys(ids.size()), sorted(ids.size());
     for (std::size_t k = 0; k < ids.size(); ++k) {
         const glm::vec3 c = box_sum(scene.vertices(ids[k]));
@@ -94,19 +105,14 @@ std::vector<std::uint32_t> morton_order(const scene::Scene& scene,
             code |= spread_bits(static_cast<std::uint32_t>(cell)) << (2 - axis);
         }
         keys[k] = std::uint64_t{code} << 32 | k;
+        for (std::size_t pass = 0; pass < kDigits; ++pass)
+            ++count[pass * kBuckets + digit(keys[k], pass)];
     }
-    constexpr int kDigit = kMortonBits;  // three passes over the 30-bit code
-    std::vector<std::uint32_t> count(std::size_t{1} << kDigit);
-    for (int pass = 0; pass < 3; ++pass) {
-        const int shift = 32 + pass * kDigit;
-        const auto digit = [&](std::uint64_t key) {
-            return std::size_t(key >> shift) & ((std::size_t{1} << kDigit) - 1);
-        };
-        std::fill(count.begin(), count.end(), 0u);
-        for (const std::uint64_t key : keys) ++count[digit(key)];
+    for (std::size_t pass = 0; pass < kDigits; ++pass) {
+        std::uint32_t* start = count.data() + pass * kBuckets;
         std::uint32_t sum = 0;
-        for (std::uint32_t& c : count) sum += std::exchange(c, sum);
-        for (const std::uint64_t key : keys) sorted[count[digit(key)]++] = key;
+        for (std::size_t b = 0; b < kBuckets; ++b) sum += std::exchange(start[b], sum);
+        for (const std::uint64_t key : keys) sorted[start[digit(key, pass)]++] = key;
         keys.swap(sorted);
     }
     std::vector<std::uint32_t> order(ids.size());
@@ -150,9 +156,10 @@ void ItemSet::build(const scene::Scene& scene) {
     // Morton order would scatter). Ties keep id order.
     std::vector<std::uint32_t> order;
     if (n > kBatch) {
-        const double id_area =
-            batch_area(n, kBatch, [&](std::size_t k) { return scene.vertices(ids_[k]); });
-        order = morton_order(scene, ids_);
+        std::pair<glm::vec3, glm::vec3> centres;
+        const double id_area = batch_area(
+            n, kBatch, [&](std::size_t k) { return scene.vertices(ids_[k]); }, &centres);
+        order = morton_order(scene, ids_, centres);
         store(order);
         if (!(batch_area(n, kBatch, stored_corners) < id_area)) order.clear();
     }
