@@ -166,9 +166,10 @@ int run_render(const RenderOptions& o, CLI::App& command) {
                 const raster::SoftStats& st = soft->last_stats();
                 std::printf(
                     "  triangles: %zu, batches culled %zu, batches between pixel centres %zu, "
-                    "one-pixel %zu, set up %zu, clipped %zu, hidden %zu, hidden blocks %zu\n",
-                    st.triangles, st.culled_batches, st.empty_batches, st.one_pixel, st.set_up,
-                    st.clipped, st.hidden, st.hidden_blocks);
+                    "batches wholly inside %zu, one-pixel %zu, set up %zu, clipped %zu, hidden "
+                    "%zu, hidden blocks %zu\n",
+                    st.triangles, st.culled_batches, st.empty_batches, st.inside_batches,
+                    st.one_pixel, st.set_up, st.clipped, st.hidden, st.hidden_blocks);
             }
         } else {
             std::uint64_t tests = 0;

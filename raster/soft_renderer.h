@@ -31,6 +31,7 @@ struct SoftStats {
     std::size_t triangles = 0;       // in the set
     std::size_t culled_batches = 0;  // ItemSet batches outside a plane of the view
     std::size_t empty_batches = 0;   // the others whose box projects between pixel centres
+    std::size_t inside_batches = 0;  // the rest wholly inside the view: no outcode tests
     std::size_t one_pixel = 0;       // drawn by the front end's one-pixel path
     std::size_t set_up = 0;          // set up and rasterised (clipped pieces counted once each)
     std::size_t clipped = 0;         // sent through clipping (near plane, guard band)

@@ -11,6 +11,7 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include <hwy/highway.h>
 
@@ -242,6 +243,23 @@ struct BatchTests {
         return b;
     }
 
+    // Lanes whose box lies inside every plane of the view volume by the
+    // margin: each corner in it then passes every outcode test in the front
+    // end's arithmetic too (inside the view, it is inside the guard band and
+    // has w > 0: no culling, no clipping), and those tests are left out.
+    [[nodiscard]] auto inside(const Boxes& b) const {
+        auto in = hn::Not(hn::FirstN(DF(), 0));
+        for (int k = 0; k < 6; ++k) {
+            VF least = c[k];
+            for (int axis = 0; axis < 3; ++axis) {
+                least = hn::Add(least, hn::Min(hn::Mul(a[k][axis], b.lo[axis]),
+                                               hn::Mul(a[k][axis], b.hi[axis])));
+            }
+            in = hn::And(in, hn::Ge(least, margin));
+        }
+        return in;
+    }
+
     // Lanes whose box is outside a plane.
     [[nodiscard]] auto outside(const Boxes& b) const {
         auto out = hn::FirstN(DF(), 0);
@@ -353,8 +371,12 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
     }
     const bool check_finite = !(largest_clip < 1e37);
 
-    // The triangles of one vector, from `base` on.
-    const auto lanes_from = [&](std::size_t base) {
+    // The triangles of one vector, from `base` on. With `wholly_inside`
+    // (std::true_type: their batch lies inside every plane of the view, and
+    // no coordinate can overflow), none is culled or clipped, so the
+    // outcodes are not computed, and the depth row only for live vectors.
+    const auto lanes_from = [&](std::size_t base, auto wholly_inside) {
+        constexpr bool kInside = decltype(wholly_inside)::value;
         VI min_x = hn::Set(di, std::numeric_limits<std::int32_t>::max()), max_x = hn::Neg(min_x);
         VI min_y = min_x, max_y = max_x;
         auto all_left = hn::FirstN(df, n - base), all_right = all_left, all_bottom = all_left,
@@ -363,17 +385,26 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
         auto not_finite = hn::FirstN(df, 0);
         const auto valid = hn::FirstN(df, n - base);
         VF clip_coords[3][4];
+        VF corner_z[3];
+        const auto clip_row = [&](int r, VF x, VF y, VF z) {
+            const VF p = hn::Mul(m[r][0], x);
+            const VF q = hn::Mul(m[r][1], y);
+            const VF s = hn::Mul(m[r][2], z);
+            return hn::Add(hn::Add(hn::Add(p, q), s), m[r][3]);
+        };
         for (int c = 0; c < 3; ++c) {
             const VF x = hn::LoadU(df, items.corner(c, 0) + base);
             const VF y = hn::LoadU(df, items.corner(c, 1) + base);
             const VF z = hn::LoadU(df, items.corner(c, 2) + base);
             VF(&clip_coord)[4] = clip_coords[c];
-            for (int r = 0; r < 4; ++r) {
-                const VF p = hn::Mul(m[r][0], x);
-                const VF q = hn::Mul(m[r][1], y);
-                const VF s = hn::Mul(m[r][2], z);
-                clip_coord[r] = hn::Add(hn::Add(hn::Add(p, q), s), m[r][3]);
+            if constexpr (kInside) {
+                clip_coord[0] = clip_row(0, x, y, z);
+                clip_coord[1] = clip_row(1, x, y, z);
+                clip_coord[3] = clip_row(3, x, y, z);
+                corner_z[c] = z;  // e waits for a live lane
+                continue;
             }
+            for (int r = 0; r < 4; ++r) clip_coord[r] = clip_row(r, x, y, z);
             const VF cx = clip_coord[0], cy = clip_coord[1], ce = clip_coord[2], cw = clip_coord[3];
             if (check_finite) {
                 not_finite = hn::Or(not_finite,
@@ -395,11 +426,14 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
             const auto guard = hn::Or(hn::Gt(hn::Abs(cx), gx), hn::Gt(hn::Abs(cy), gy));
             clip = hn::Or(clip, hn::Or(near, guard));
         }
+        if constexpr (kInside) {
+            all_left = all_right = all_bottom = all_top = all_near = all_far = hn::FirstN(df, 0);
+        }
         const auto culled = hn::Or(hn::Or(hn::Or(all_left, all_right), hn::Or(all_bottom, all_top)),
                                    hn::Or(hn::Or(all_near, all_far), not_finite));
         // Views often see few of the triangles, and neighbours in a set tend
         // to be culled together.
-        if (hn::AllTrue(df, hn::Or(culled, hn::Not(valid)))) return;
+        if (!kInside && hn::AllTrue(df, hn::Or(culled, hn::Not(valid)))) return;
 
         // Projection for the fast route (other lanes are ignored).
         VI snapped_x[3], snapped_y[3];
@@ -439,7 +473,13 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
         // Most small triangles of a large set cover no pixel centre: their
         // depth is not needed.
         if (hn::AllFalse(df, live)) return;
-        for (int c = 0; c < 3; ++c) snapped_d[c] = hn::Div(clip_coords[c][2], clip_coords[c][3]);
+        for (int c = 0; c < 3; ++c) {
+            if constexpr (kInside) {
+                clip_coords[c][2] = clip_row(2, hn::LoadU(df, items.corner(c, 0) + base),
+                                             hn::LoadU(df, items.corner(c, 1) + base), corner_z[c]);
+            }
+            snapped_d[c] = hn::Div(clip_coords[c][2], clip_coords[c][3]);
+        }
         if (fb != nullptr) {
             const auto drawn = hn::AndNot(clip, hn::And(live, hn::RebindMask(df, single)));
             if (!hn::AllFalse(df, drawn)) {
@@ -557,17 +597,30 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
     for (std::size_t group = 0; group < batches; group += lanes) {
         const BatchTests::Boxes boxes = BatchTests::load(items, group);
         const auto valid = hn::FirstN(df, batches - group);
-        const auto inside = hn::AndNot(tests.outside(boxes), valid);
-        const auto seen = hn::AndNot(tests.between_centres(vc, boxes), inside);
-        out.stats.culled_batches += std::min(lanes, batches - group) - hn::CountTrue(df, inside);
-        out.stats.empty_batches += hn::CountTrue(df, inside) - hn::CountTrue(df, seen);
-        std::uint64_t bits = 0;
+        const auto in_view = hn::AndNot(tests.outside(boxes), valid);
+        const auto seen = hn::AndNot(tests.between_centres(vc, boxes), in_view);
+        out.stats.culled_batches += std::min(lanes, batches - group) - hn::CountTrue(df, in_view);
+        out.stats.empty_batches += hn::CountTrue(df, in_view) - hn::CountTrue(df, seen);
+        std::uint64_t bits = 0, inside_bits = 0;
         hn::StoreMaskBits(df, seen, reinterpret_cast<std::uint8_t*>(&bits));
+        if (bits == 0) continue;
+        if (!check_finite) {
+            hn::StoreMaskBits(df, hn::And(seen, tests.inside(boxes)),
+                              reinterpret_cast<std::uint8_t*>(&inside_bits));
+            out.stats.inside_batches += std::size_t(std::popcount(inside_bits));
+        }
         for (; bits != 0; bits &= bits - 1) {
-            const std::size_t first =
-                (group + std::size_t(std::countr_zero(bits))) * ItemSet::kBatch;
+            const std::size_t batch = std::size_t(std::countr_zero(bits));
+            const std::size_t first = (group + batch) * ItemSet::kBatch;
             const std::size_t last = std::min(n, first + ItemSet::kBatch);
-            for (std::size_t base = first; base < last; base += lanes) lanes_from(base);
+            const bool wholly_inside = (inside_bits >> batch & 1) != 0;
+            for (std::size_t base = first; base < last; base += lanes) {
+                if (wholly_inside) {
+                    lanes_from(base, std::true_type{});
+                } else {
+                    lanes_from(base, std::false_type{});
+                }
+            }
         }
     }
     out.live_count = live_count;

@@ -667,7 +667,8 @@ TEST(SoftRenderer, BatchesBetweenPixelCentresAreSkippedWithoutChangingAPixel) {
 
 // A lattice of small triangles reaching past every side of the view volume,
 // behind the eye and beyond the far plane: batches wholly outside are
-// skipped, and those that straddle a plane are drawn as if none were.
+// skipped, those wholly inside drawn without per-corner plane tests, and
+// those that straddle a plane are drawn as if none were.
 TEST(SoftRenderer, BatchesOutsideTheViewAreSkippedWithoutChangingAPixel) {
     std::vector<glm::vec3> positions;
     std::vector<scene::Triangle> triangles;
@@ -693,7 +694,7 @@ TEST(SoftRenderer, BatchesOutsideTheViewAreSkippedWithoutChangingAPixel) {
     }
     const scene::Scene s(std::move(positions), std::move(triangles), "lattice");
     const ItemSet items(s);
-    std::size_t culled = 0;
+    std::size_t culled = 0, inside_seen = 0;
     for (const double fovy : {30.0, 60.0, 100.0}) {
         scene::Viewpoint vp;
         vp.fovy_degrees = fovy;
@@ -728,9 +729,29 @@ TEST(SoftRenderer, BatchesOutsideTheViewAreSkippedWithoutChangingAPixel) {
             EXPECT_GE(stats.culled_batches, outside);
             EXPECT_LT(stats.culled_batches, items.batch_count());
             culled += stats.culled_batches;
+            // Batches taken as wholly inside (no per-corner outcodes) must
+            // be so: every corner of their box inside every plane.
+            std::size_t inside = 0;
+            for (std::size_t b = 0; b < items.batch_count(); ++b) {
+                bool all_inside = true;
+                for (int corner = 0; corner < 8; ++corner) {
+                    glm::dvec4 p(1.0);
+                    for (int axis = 0; axis < 3; ++axis) {
+                        p[axis] = (corner >> axis & 1) != 0 ? items.batch_hi(axis)[b]
+                                                            : items.batch_lo(axis)[b];
+                    }
+                    const glm::dvec4 c = view.world_to_clip * p;
+                    all_inside = all_inside && std::abs(c.x) < c.w && std::abs(c.y) < c.w &&
+                                 std::abs(c.z) < c.w;
+                }
+                inside += all_inside ? 1 : 0;
+            }
+            EXPECT_LE(stats.inside_batches, inside);
+            inside_seen += stats.inside_batches;
         }
     }
     EXPECT_GT(culled, items.batch_count()) << "about half the lattice is outside every view";
+    EXPECT_GT(inside_seen, 0u) << "some batches lie wholly inside a view";
 }
 
 TEST(SoftRenderer, TheResultDoesNotDependOnDrawingOrder) {
