@@ -904,10 +904,36 @@ bool hidden_by_coarse(const Framebuffer& fb, int i0, int i1, int j0, int j1, flo
     return true;
 }
 
-// The same for a snapped triangle before set-up, from its corners' box and
-// nearest corner (its pixels keep to the corners' depth range).
-bool hidden_by_coarse(const Framebuffer& fb, const SnappedVertex (&v)[3], float nearest) {
-    if (!(nearest < fb.coarse_max)) return false;  // before finding the box
+// Whether every pixel of i0..i1 x j0..j1 already holds a depth nearer than
+// `nearest`: then none can go to a triangle there that reaches no nearer
+// (a tie would go to the smaller id, so it must be strictly nearer). Rows
+// are read as whole vectors (the buffer's padding allows it).
+bool hidden_by_depth(const Framebuffer& fb, int i0, int i1, int j0, int j1, float nearest) {
+    // Beyond the far plane it draws nothing anyway; from 0 up, bits order as
+    // the floats do (empty pixels hold negative bits, which nothing beats).
+    if (!(nearest >= 0.0f)) return false;
+    const DI di;
+    const int lanes = static_cast<int>(hn::Lanes(di));
+    const VI bound = hn::Set(di, std::bit_cast<std::int32_t>(nearest));
+    const VI beyond = hn::Set(di, std::numeric_limits<std::int32_t>::max());
+    for (int j = j0; j <= j1; ++j) {
+        const std::int32_t* row = fb.depth_bits.data() + std::size_t(j) * std::size_t(fb.width);
+        for (int x = i0; x <= i1; x += lanes) {
+            const auto columns = hn::FirstN(di, std::size_t(i1 - x + 1));
+            const VI d = hn::IfThenElse(columns, hn::LoadU(di, row + x), beyond);
+            if (!hn::AllTrue(di, hn::Gt(d, bound))) return false;
+        }
+    }
+    return true;
+}
+
+// The same tests for a snapped triangle before set-up, from its corners' box
+// and nearest corner (its pixels keep to the corners' depth range): the
+// coarse blocks and, where the viewport has so few of them (16 or fewer)
+// that they seldom hide anything, the pixels of the box themselves when it
+// is no larger than rasterize_rows draws (reading them costs a fraction of
+// drawing them).
+bool hidden_before_setup(const Framebuffer& fb, const SnappedVertex (&v)[3], float nearest) {
     const std::int32_t min_x = std::min({v[0].x, v[1].x, v[2].x});
     const std::int32_t max_x = std::max({v[0].x, v[1].x, v[2].x});
     const std::int32_t min_y = std::min({v[0].y, v[1].y, v[2].y});
@@ -918,7 +944,9 @@ bool hidden_by_coarse(const Framebuffer& fb, const SnappedVertex (&v)[3], float 
     const int j1 = std::min(fb.height - 1, max_y >> kSubpixelBits);
     // The front end passes no empty box on; were one to come, set-up decides.
     if (i0 > i1 || j0 > j1) return false;
-    return hidden_by_coarse(fb, i0, i1, j0, j1, nearest);
+    if (hidden_by_coarse(fb, i0, i1, j0, j1, nearest)) return true;
+    return fb.coarse.size() <= 16 && (i1 - i0 + 1) * (j1 - j0 + 1) <= kBlockedArea &&
+           hidden_by_depth(fb, i0, i1, j0, j1, nearest);
 }
 
 // The depth at the centre of the triangle's box, kept to its range: what
@@ -981,12 +1009,12 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
         ++scratch.stats.clipped;
         clip_and_draw(vc, corners, static_cast<std::int32_t>(items.ids()[k]), use);
     };
-    // A fast-route triangle: dropped before set-up when the coarse depth
-    // hides it.
+    // A fast-route triangle: dropped before set-up when the depth already
+    // drawn hides it.
     auto draw_fast = [&](std::size_t n) {
         SnappedVertex snapped[3];
         snapped_corners(n, snapped);
-        if (hidden_by_coarse(fb, snapped, scratch.nearest[n])) {
+        if (hidden_before_setup(fb, snapped, scratch.nearest[n])) {
             ++scratch.stats.hidden;
             return;
         }
