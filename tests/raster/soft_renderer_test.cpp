@@ -586,6 +586,37 @@ TEST(ItemSet, StoresTheOrderWithTheSmallerBatchBoxes) {
     }
 }
 
+// Small triangles about the near plane, between it and the far one and
+// well inside the guard band: a batch's box that reaches nearer than the
+// near plane must still send its triangles through clipping.
+TEST(SoftRenderer, TrianglesAcrossTheNearPlaneAreClippedInEveryBatch) {
+    std::vector<glm::vec3> positions;
+    std::vector<scene::Triangle> triangles;
+    TestRng rng(67);
+    for (int k = 0; k < 16 * 24; ++k) {
+        // Eye at the origin looking down -z, near plane at z = -1.
+        const float z = -1.0f + float(rng.uniform(-0.3, 0.3));
+        const glm::vec3 p(float(rng.uniform(-0.3, 0.3)) * -z, float(rng.uniform(-0.3, 0.3)) * -z,
+                          z);
+        const auto i = std::uint32_t(positions.size());
+        positions.insert(positions.end(), {p, p + glm::vec3(0.08f, 0.01f, 0.05f),
+                                           p + glm::vec3(0.02f, 0.07f, -0.06f)});
+        triangles.push_back({i, i + 1, i + 2});
+    }
+    const scene::Scene s(std::move(positions), std::move(triangles), "near plane");
+    const ItemSet items(s);
+    scene::Viewpoint vp;
+    vp.fovy_degrees = 60.0;
+    for (const int size : {32, 100}) {
+        const View view = camera_view(scene::PinholeCamera(vp, size, size), 1.0, 50.0);
+        expect_same_as_reference(items, view, std::to_string(size));
+        SoftRenderer renderer;
+        ItemBuffer out;
+        renderer.render(items, view, out);
+        EXPECT_GT(renderer.last_stats().clipped, 50u);
+    }
+}
+
 // Clusters of 16 tiny triangles, half of them well between pixel centres
 // and half around one (covering it or not, to the fill rule): batches whose
 // corners all project between centres are skipped, the rest drawn, and the
