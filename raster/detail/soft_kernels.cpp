@@ -249,29 +249,26 @@ struct BatchTests {
     // has w > 0: no culling, no clipping), and those tests are left out.
     [[nodiscard]] auto inside(const Boxes& b) const {
         auto in = hn::Not(hn::FirstN(DF(), 0));
-        for (int k = 0; k < 6; ++k) {
-            VF least = c[k];
-            for (int axis = 0; axis < 3; ++axis) {
-                least = hn::Add(least, hn::Min(hn::Mul(a[k][axis], b.lo[axis]),
-                                               hn::Mul(a[k][axis], b.hi[axis])));
-            }
-            in = hn::And(in, hn::Ge(least, margin));
-        }
+        for (int k = 0; k < 6; ++k) in = hn::And(in, hn::Ge(plane_bound(b, k, false), margin));
         return in;
     }
 
     // Lanes whose box is outside a plane.
     [[nodiscard]] auto outside(const Boxes& b) const {
         auto out = hn::FirstN(DF(), 0);
-        for (int k = 0; k < 6; ++k) {
-            VF most = c[k];
-            for (int axis = 0; axis < 3; ++axis) {
-                most = hn::Add(most, hn::Max(hn::Mul(a[k][axis], b.lo[axis]),
-                                             hn::Mul(a[k][axis], b.hi[axis])));
-            }
-            out = hn::Or(out, hn::Lt(most, neg_margin));
-        }
+        for (int k = 0; k < 6; ++k) out = hn::Or(out, hn::Lt(plane_bound(b, k, true), neg_margin));
         return out;
+    }
+
+    // Plane k's least (or with `greatest`, greatest) value over each box.
+    [[nodiscard]] VF plane_bound(const Boxes& b, int k, bool greatest) const {
+        VF sum = c[k];
+        for (int axis = 0; axis < 3; ++axis) {
+            const VF at_lo = hn::Mul(a[k][axis], b.lo[axis]);
+            const VF at_hi = hn::Mul(a[k][axis], b.hi[axis]);
+            sum = hn::Add(sum, greatest ? hn::Max(at_lo, at_hi) : hn::Min(at_lo, at_hi));
+        }
+        return sum;
     }
 
     // Lanes whose box projects between pixel centres (or off the viewport).

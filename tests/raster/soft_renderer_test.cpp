@@ -43,6 +43,21 @@ View window_view(int w, int h) {
     return v;
 }
 
+// A triangle soup under construction, each triangle with corners of its own.
+struct Soup {
+    std::vector<glm::vec3> positions;
+    std::vector<scene::Triangle> triangles;
+
+    void add(glm::vec3 a, glm::vec3 b, glm::vec3 c) {
+        const auto i = std::uint32_t(positions.size());
+        positions.insert(positions.end(), {a, b, c});
+        triangles.push_back({i, i + 1, i + 2});
+    }
+    [[nodiscard]] scene::Scene scene(const std::string& name) && {
+        return scene::Scene(std::move(positions), std::move(triangles), name);
+    }
+};
+
 // How many of the triangles cover each pixel, each rendered alone.
 std::vector<int> coverage(const scene::Scene& s, const View& view, SoftRenderer& renderer) {
     std::vector<int> count(std::size_t(view.width) * std::size_t(view.height), 0);
@@ -590,20 +605,16 @@ TEST(ItemSet, StoresTheOrderWithTheSmallerBatchBoxes) {
 // well inside the guard band: a batch's box that reaches nearer than the
 // near plane must still send its triangles through clipping.
 TEST(SoftRenderer, TrianglesAcrossTheNearPlaneAreClippedInEveryBatch) {
-    std::vector<glm::vec3> positions;
-    std::vector<scene::Triangle> triangles;
+    Soup soup;
     TestRng rng(67);
     for (int k = 0; k < 16 * 24; ++k) {
         // Eye at the origin looking down -z, near plane at z = -1.
         const float z = -1.0f + float(rng.uniform(-0.3, 0.3));
         const glm::vec3 p(float(rng.uniform(-0.3, 0.3)) * -z, float(rng.uniform(-0.3, 0.3)) * -z,
                           z);
-        const auto i = std::uint32_t(positions.size());
-        positions.insert(positions.end(), {p, p + glm::vec3(0.08f, 0.01f, 0.05f),
-                                           p + glm::vec3(0.02f, 0.07f, -0.06f)});
-        triangles.push_back({i, i + 1, i + 2});
+        soup.add(p, p + glm::vec3(0.08f, 0.01f, 0.05f), p + glm::vec3(0.02f, 0.07f, -0.06f));
     }
-    const scene::Scene s(std::move(positions), std::move(triangles), "near plane");
+    const scene::Scene s = std::move(soup).scene("near plane");
     const ItemSet items(s);
     scene::Viewpoint vp;
     vp.fovy_degrees = 60.0;
@@ -636,8 +647,7 @@ TEST(SoftRenderer, BatchesBetweenPixelCentresAreSkippedWithoutChangingAPixel) {
             return glm::vec3(glm::dvec3(p) / p.w);
         };
         TestRng rng(61);
-        std::vector<glm::vec3> positions;
-        std::vector<scene::Triangle> triangles;
+        Soup soup;
         for (int cluster = 0; cluster < 240; ++cluster) {
             const double i = double(rng.below(kW - 1)), j = double(rng.below(kH - 1));
             // Near a centre (i + 0.5, j + 0.5), or near a pixel's corner (i + 1,
@@ -650,16 +660,15 @@ TEST(SoftRenderer, BatchesBetweenPixelCentresAreSkippedWithoutChangingAPixel) {
             // One depth per cluster: a box deep along the view projects wider
             // than its corners do.
             const double z = rng.uniform(-0.9, 0.9);
+            const auto corner = [&] {
+                return unproject(cx + rng.uniform(-0.12, 0.12), cy + rng.uniform(-0.12, 0.12), z);
+            };
             for (int t = 0; t < 16; ++t) {
-                const auto first = std::uint32_t(positions.size());
-                for (int c = 0; c < 3; ++c) {
-                    positions.push_back(
-                        unproject(cx + rng.uniform(-0.12, 0.12), cy + rng.uniform(-0.12, 0.12), z));
-                }
-                triangles.push_back({first, first + 1, first + 2});
+                const glm::vec3 a = corner(), b = corner(), c = corner();
+                soup.add(a, b, c);
             }
         }
-        const scene::Scene s(std::move(positions), std::move(triangles), "clusters");
+        const scene::Scene s = std::move(soup).scene("clusters");
         const ItemSet items(s);
         expect_same_as_reference(items, view, "clusters");
         // The batches clearly between centres: every corner's window
@@ -701,8 +710,7 @@ TEST(SoftRenderer, BatchesBetweenPixelCentresAreSkippedWithoutChangingAPixel) {
 // skipped, those wholly inside drawn without per-corner plane tests, and
 // those that straddle a plane are drawn as if none were.
 TEST(SoftRenderer, BatchesOutsideTheViewAreSkippedWithoutChangingAPixel) {
-    std::vector<glm::vec3> positions;
-    std::vector<scene::Triangle> triangles;
+    Soup soup;
     TestRng rng(53);
     // Rows along x (batches that may lie above, below, behind or beyond the
     // view) and then columns along z (batches that may lie left, right,
@@ -715,15 +723,12 @@ TEST(SoftRenderer, BatchesOutsideTheViewAreSkippedWithoutChangingAPixel) {
                     const glm::vec3 p(float(5 * x - 40) + float(rng.uniform(-1, 1)),
                                       float(5 * y - 40) + float(rng.uniform(-1, 1)),
                                       float(4 - 4 * z));
-                    const auto i = std::uint32_t(positions.size());
-                    positions.insert(positions.end(), {p, p + glm::vec3(1.5f, 0.2f, 0.3f),
-                                                       p + glm::vec3(0.1f, 1.5f, -0.3f)});
-                    triangles.push_back({i, i + 1, i + 2});
+                    soup.add(p, p + glm::vec3(1.5f, 0.2f, 0.3f), p + glm::vec3(0.1f, 1.5f, -0.3f));
                 }
             }
         }
     }
-    const scene::Scene s(std::move(positions), std::move(triangles), "lattice");
+    const scene::Scene s = std::move(soup).scene("lattice");
     const ItemSet items(s);
     std::size_t culled = 0, inside_seen = 0;
     for (const double fovy : {30.0, 60.0, 100.0}) {
