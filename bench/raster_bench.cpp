@@ -1,8 +1,9 @@
 // Item buffers per second: SoftRenderer against OsmesaRenderer (llvmpipe in
 // the calling thread), Embree ray casting (rtcIntersect16 packets of 4x4
 // pixels, scene built once) and our BVH, all on one thread, on the same
-// views: real viewpoints and point-sample frusta of random 5D cells, at 32^2
-// to 512^2, drawing the first 1,000 or 10,000 triangles or the whole scene.
+// views: real viewpoints, and point-sample frusta and area-sample views of
+// random 5D cells, at 32^2 to 512^2, drawing the first 1,000 or 10,000
+// triangles or the whole scene.
 // Soft is checked against its scalar reference and against OSMesa before it
 // is timed; the ratios to soft are printed at the end. Also the cost of
 // building the ItemSet a render takes (itemset/...).
@@ -54,6 +55,7 @@ struct BenchScene {
     scene::Scene scene;
     std::vector<BenchView> camera;
     std::vector<BenchView> point;
+    std::vector<BenchView> area;
 };
 
 std::vector<BenchView> camera_views(const scene::Scene& s,
@@ -74,35 +76,74 @@ std::vector<BenchView> camera_views(const scene::Scene& s,
     return out;
 }
 
-// Point-samples from the exit face of random cells 2 to 6 splits deep.
+// A random 5D cell 2 to 6 splits deep: its origin box and direction range
+// on a random direction face.
+struct BenchCell {
+    glm::dvec3 lo, hi;
+    raster::DirectionFace face{0};
+    double u0 = -1, u1 = 1, v0 = -1, v1 = 1;
+};
+
+BenchCell random_cell(const scene::Scene& s, Rng& rng) {
+    BenchCell c;
+    c.lo = glm::dvec3(s.bounds().lo);
+    c.hi = glm::dvec3(s.bounds().hi);
+    const int splits = 2 + int(rng.below(5));
+    for (int k = 0; k < splits; ++k) {
+        const std::uint32_t dim = rng.below(5);
+        const bool upper = rng.below(2) == 1;
+        auto halve = [&](double& a, double& b) { (upper ? a : b) = 0.5 * (a + b); };
+        if (dim < 3) halve(c.lo[int(dim)], c.hi[int(dim)]);
+        if (dim == 3) halve(c.u0, c.u1);
+        if (dim == 4) halve(c.v0, c.v1);
+    }
+    c.face = raster::DirectionFace{int(rng.below(6))};
+    return c;
+}
+
+// Point-samples from the exit face of random cells.
 std::vector<BenchView> point_views(const scene::Scene& s, std::uint64_t seed) {
     Rng rng(seed);
     const double diagonal = glm::length(glm::dvec3(s.bounds().extent()));
     std::vector<BenchView> out;
     while (out.size() < kViewsPerKind) {
-        glm::dvec3 lo(s.bounds().lo), hi(s.bounds().hi);
-        double u0 = -1, u1 = 1, v0 = -1, v1 = 1;
-        const int splits = 2 + int(rng.below(5));
-        for (int k = 0; k < splits; ++k) {
-            const std::uint32_t dim = rng.below(5);
-            const bool upper = rng.below(2) == 1;
-            auto halve = [&](double& a, double& b) { (upper ? a : b) = 0.5 * (a + b); };
-            if (dim < 3) halve(lo[int(dim)], hi[int(dim)]);
-            if (dim == 3) halve(u0, u1);
-            if (dim == 4) halve(v0, v1);
-        }
+        const BenchCell c = random_cell(s, rng);
         raster::PointSample p;
-        p.face = raster::DirectionFace{int(rng.below(6))};
-        for (int k = 0; k < 3; ++k) p.origin[k] = rng.uniform(lo[k], hi[k]);
-        p.origin[p.face.axis()] = p.face.sign() > 0 ? hi[p.face.axis()] : lo[p.face.axis()];
-        p.u0 = u0;
-        p.u1 = u1;
-        p.v0 = v0;
-        p.v1 = v1;
+        p.face = c.face;
+        for (int k = 0; k < 3; ++k) p.origin[k] = rng.uniform(c.lo[k], c.hi[k]);
+        p.origin[p.face.axis()] = p.face.sign() > 0 ? c.hi[p.face.axis()] : c.lo[p.face.axis()];
+        p.u0 = c.u0;
+        p.u1 = c.u1;
+        p.v0 = c.v0;
+        p.v1 = c.v1;
         p.near = 1e-4 * diagonal;
         p.far = 2.0 * diagonal;
         out.push_back({[p](int w, int h) { return p.view(w, h); },
                        [p](int i, int j, int w, int h) { return p.pixel_ray(i, j, w, h); }});
+    }
+    return out;
+}
+
+// Area-samples (sheared orthographic views) from the exit face of random
+// cells, the face the cell's directions leave through, in a direction of
+// the cell.
+std::vector<BenchView> area_views(const scene::Scene& s, std::uint64_t seed) {
+    Rng rng(seed);
+    const double diagonal = glm::length(glm::dvec3(s.bounds().extent()));
+    std::vector<BenchView> out;
+    while (out.size() < kViewsPerKind) {
+        const BenchCell c = random_cell(s, rng);
+        raster::AreaSample a;
+        a.box_lo = c.lo;
+        a.box_hi = c.hi;
+        a.face = c.face;
+        a.normal_axis = c.face.axis();
+        a.high_side = c.face.sign() > 0;
+        a.u = rng.uniform(c.u0, c.u1);
+        a.v = rng.uniform(c.v0, c.v1);
+        a.far = 2.0 * diagonal;
+        out.push_back({[a](int w, int h) { return a.view(w, h); },
+                       [a](int i, int j, int w, int h) { return a.pixel_ray(i, j, w, h); }});
     }
     return out;
 }
@@ -115,6 +156,7 @@ std::vector<std::unique_ptr<BenchScene>> load_scenes() {
         b->scene = std::move(s);
         b->camera = camera_views(b->scene, views);
         b->point = point_views(b->scene, 7);
+        b->area = area_views(b->scene, 11);
         scenes.push_back(std::move(b));
     };
     if (const auto bunny = shared_scene("stanford-bunny.obj")) {
@@ -306,7 +348,8 @@ int main(int argc, char** argv) {
     }
     for (const auto& s : scenes) {
         for (const auto& [kind, views] :
-             {std::pair{"camera", &s->camera}, std::pair{"point", &s->point}}) {
+             {std::pair{"camera", &s->camera}, std::pair{"point", &s->point},
+              std::pair{"area", &s->area}}) {
             for (std::uint32_t triangles : {1000u, 10000u, 0xFFFFFFFFu}) {
                 const std::string subset =
                     triangles == 0xFFFFFFFFu ? "all" : std::to_string(triangles);
