@@ -705,6 +705,19 @@ TEST(SoftRenderer, BatchesBetweenPixelCentresAreSkippedWithoutChangingAPixel) {
     }
 }
 
+// The 8 corners of batch b's box in clip coordinates, in double.
+std::array<glm::dvec4, 8> batch_box_in_clip(const ItemSet& items, std::size_t b, const View& view) {
+    std::array<glm::dvec4, 8> out;
+    for (int corner = 0; corner < 8; ++corner) {
+        glm::dvec4 p(1.0);
+        for (int axis = 0; axis < 3; ++axis) {
+            p[axis] = (corner >> axis & 1) != 0 ? items.batch_hi(axis)[b] : items.batch_lo(axis)[b];
+        }
+        out[std::size_t(corner)] = view.world_to_clip * p;
+    }
+    return out;
+}
+
 // A lattice of small triangles reaching past every side of the view volume,
 // behind the eye and beyond the far plane: batches wholly outside are
 // skipped, those wholly inside drawn without per-corner plane tests, and
@@ -746,13 +759,7 @@ TEST(SoftRenderer, BatchesOutsideTheViewAreSkippedWithoutChangingAPixel) {
             std::size_t outside = 0;
             for (std::size_t b = 0; b < items.batch_count(); ++b) {
                 std::array<bool, 6> all{true, true, true, true, true, true};
-                for (int corner = 0; corner < 8; ++corner) {
-                    glm::dvec4 p(1.0);
-                    for (int axis = 0; axis < 3; ++axis) {
-                        p[axis] = (corner >> axis & 1) != 0 ? items.batch_hi(axis)[b]
-                                                            : items.batch_lo(axis)[b];
-                    }
-                    const glm::dvec4 c = view.world_to_clip * p;
+                for (const glm::dvec4& c : batch_box_in_clip(items, b, view)) {
                     const double tol =
                         1e-4 * (std::abs(c.x) + std::abs(c.y) + std::abs(c.z) + std::abs(c.w));
                     const double beyond[6] = {-c.x - c.w, c.x - c.w,  -c.y - c.w,
@@ -770,13 +777,7 @@ TEST(SoftRenderer, BatchesOutsideTheViewAreSkippedWithoutChangingAPixel) {
             std::size_t inside = 0;
             for (std::size_t b = 0; b < items.batch_count(); ++b) {
                 bool all_inside = true;
-                for (int corner = 0; corner < 8; ++corner) {
-                    glm::dvec4 p(1.0);
-                    for (int axis = 0; axis < 3; ++axis) {
-                        p[axis] = (corner >> axis & 1) != 0 ? items.batch_hi(axis)[b]
-                                                            : items.batch_lo(axis)[b];
-                    }
-                    const glm::dvec4 c = view.world_to_clip * p;
+                for (const glm::dvec4& c : batch_box_in_clip(items, b, view)) {
                     all_inside = all_inside && std::abs(c.x) < c.w && std::abs(c.y) < c.w &&
                                  std::abs(c.z) < c.w;
                 }
