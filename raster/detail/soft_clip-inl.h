@@ -3,6 +3,7 @@
 #pragma once
 
 #include <algorithm>
+#include <utility>
 
 namespace rc5d::raster::detail {
 
@@ -12,42 +13,33 @@ inline constexpr int kMaxClipVertices = 3 << 5;
 
 // Sutherland-Hodgman against the near plane, then the guard band, in clip
 // space; returns the vertex count left in `polygon` (fewer than 3: nothing).
+// Each plane is its own pass with its distance inlined; a pass that finds
+// every vertex inside leaves the polygon as it is, and passes alternate
+// between `polygon` and a spare buffer rather than copy back.
 inline int clip_polygon(const ViewConstants& vc, const ClipVertex (&corners)[3],
                         ClipVertex (&polygon)[kMaxClipVertices]) {
-    ClipVertex next[kMaxClipVertices];
+    ClipVertex spare[kMaxClipVertices];
+    ClipVertex* current = polygon;
+    ClipVertex* next = spare;
     polygon[0] = corners[0];
     polygon[1] = corners[1];
     polygon[2] = corners[2];
     int count = 3;
-    // Signed distances to: the near plane (z >= -w, that is e <= w), then
-    // the guard band.
-    auto distance = [&](int plane, const ClipVertex& c) {
-        switch (plane) {
-            case 0:
-                return c.w - c.e;
-            case 1:
-                return vc.guard_x * c.w + c.x;
-            case 2:
-                return vc.guard_x * c.w - c.x;
-            case 3:
-                return vc.guard_y * c.w + c.y;
-            default:
-                return vc.guard_y * c.w - c.y;
-        }
-    };
-    float dist[kMaxClipVertices];
-    for (int plane = 0; plane < 5 && count >= 3; ++plane) {
+    // `distance`: the signed distance to the plane, inside where >= 0.
+    const auto pass = [&](auto distance) {
+        if (count < 3) return;
+        float dist[kMaxClipVertices];
         bool all_inside = true;
         for (int k = 0; k < count; ++k) {
-            dist[k] = distance(plane, polygon[k]);
-            all_inside = all_inside && dist[k] >= 0.0f;
+            dist[k] = distance(current[k]);
+            all_inside &= dist[k] >= 0.0f;
         }
-        if (all_inside) continue;  // the pass would copy the polygon as it is
+        if (all_inside) return;
         int out = 0;
         for (int k = 0; k < count; ++k) {
             const int k1 = k + 1 == count ? 0 : k + 1;
-            const ClipVertex& a = polygon[k];
-            const ClipVertex& b = polygon[k1];
+            const ClipVertex& a = current[k];
+            const ClipVertex& b = current[k1];
             const float da = dist[k];
             const float db = dist[k1];
             if (da >= 0.0f) next[out++] = a;
@@ -65,8 +57,30 @@ inline int clip_polygon(const ViewConstants& vc, const ClipVertex (&corners)[3],
             }
         }
         count = out;
-        for (int k = 0; k < count; ++k) polygon[k] = next[k];
+        std::swap(current, next);
+    };
+    // The near plane (z >= -w, that is e <= w), then the guard band, whose
+    // four passes are skipped at once when every vertex is inside all four
+    // (each would leave the polygon as it is).
+    pass([](const ClipVertex& c) { return c.w - c.e; });
+    const float gx = vc.guard_x, gy = vc.guard_y;
+    const auto left = [gx](const ClipVertex& c) { return gx * c.w + c.x; };
+    const auto right = [gx](const ClipVertex& c) { return gx * c.w - c.x; };
+    const auto bottom = [gy](const ClipVertex& c) { return gy * c.w + c.y; };
+    const auto top = [gy](const ClipVertex& c) { return gy * c.w - c.y; };
+    bool inside_guard = true;
+    for (int k = 0; k < count; ++k) {
+        const ClipVertex& c = current[k];
+        inside_guard &=
+            (left(c) >= 0.0f) & (right(c) >= 0.0f) & (bottom(c) >= 0.0f) & (top(c) >= 0.0f);
     }
+    if (!inside_guard) {
+        pass(left);
+        pass(right);
+        pass(bottom);
+        pass(top);
+    }
+    if (current != polygon) std::copy(current, current + count, polygon);
     return count;
 }
 
@@ -85,11 +99,21 @@ void clip_and_draw(const ViewConstants& vc, const ClipVertex (&corners)[3], std:
     for (int k = 0; k < count; ++k) snapped[k] = project(vc, polygon[k]);
     // The fan piece of largest area carries the depth plane for all of them,
     // the whole polygon the depth range.
-    SharedDepth shared{{snapped[0], snapped[1], snapped[2]}, snapped[0].d, snapped[0].d};
+    SharedDepth shared;
+    shared.d_min = shared.d_max = snapped[0].d;
+    std::int32_t min_x = snapped[0].x, max_x = min_x, min_y = snapped[0].y, max_y = min_y;
     for (int k = 1; k < count; ++k) {
         shared.d_min = std::min(shared.d_min, snapped[k].d);
         shared.d_max = std::max(shared.d_max, snapped[k].d);
+        min_x = std::min(min_x, snapped[k].x);
+        max_x = std::max(max_x, snapped[k].x);
+        min_y = std::min(min_y, snapped[k].y);
+        max_y = std::max(max_y, snapped[k].y);
     }
+    // No piece covers a pixel centre of the viewport that the polygon's box
+    // does not hold.
+    if (!box_holds_pixel_centre(min_x, max_x, min_y, max_y, vc.width, vc.height)) return;
+    int best = 1;
     std::int64_t largest = -1;
     for (int k = 1; k + 1 < count; ++k) {
         const SnappedVertex tri[3] = {snapped[0], snapped[k], snapped[k + 1]};
@@ -97,11 +121,12 @@ void clip_and_draw(const ViewConstants& vc, const ClipVertex (&corners)[3], std:
         const std::int64_t magnitude = area < 0 ? -area : area;
         if (magnitude > largest) {
             largest = magnitude;
-            shared.plane[0] = tri[0];
-            shared.plane[1] = tri[1];
-            shared.plane[2] = tri[2];
+            best = k;
         }
     }
+    // Every piece of zero area draws nothing, and has no plane.
+    if (largest <= 0) return;
+    shared.plane = depth_plane({snapped[0], snapped[best], snapped[best + 1]});
     for (int k = 1; k + 1 < count; ++k) {
         const SnappedVertex tri[3] = {snapped[0], snapped[k], snapped[k + 1]};
         TriangleSetup setup;

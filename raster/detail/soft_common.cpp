@@ -22,6 +22,7 @@ ViewConstants::ViewConstants(const View& view) : width(view.width), height(view.
     half_height = 0.5f * float(height);
     guard_x = 1.0f + 2.0f * kGuardBand / float(width);
     guard_y = 1.0f + 2.0f * kGuardBand / float(height);
+    affine_w = m[3][0] == 0.0f && m[3][1] == 0.0f && m[3][2] == 0.0f && m[3][3] > 0.0f;
 }
 
 namespace {
@@ -69,18 +70,31 @@ void setup_edge(const SnappedVertex (&v)[3], int k, TriangleSetup& out) {
 
 }  // namespace
 
-// The depth plane through the snapped corners p.
-void setup_depth(const SnappedVertex (&p)[3], TriangleSetup& out) {
+DepthPlane depth_plane(const SnappedVertex (&p)[3]) {
     const double x1 = double(p[1].x) - p[0].x, y1 = double(p[1].y) - p[0].y;
     const double x2 = double(p[2].x) - p[0].x, y2 = double(p[2].y) - p[0].y;
     const double d1 = double(p[1].d) - p[0].d, d2 = double(p[2].d) - p[0].d;
     const double inverse_area = 1.0 / double(area2(p));
-    const double a = (d1 * y2 - d2 * y1) * inverse_area;
-    const double b = (x1 * d2 - x2 * d1) * inverse_area;
-    out.d_origin = static_cast<float>(p[0].d + a * (double(out.i0) * kSubpixelScale - p[0].x) +
-                                      b * (double(out.j0) * kSubpixelScale - p[0].y));
-    out.d_dx = static_cast<float>(a * kSubpixelScale);
-    out.d_dy = static_cast<float>(b * kSubpixelScale);
+    return {(d1 * y2 - d2 * y1) * inverse_area, (x1 * d2 - x2 * d1) * inverse_area, p[0]};
+}
+
+namespace {
+
+// The plane's value at the box origin (out.i0, out.j0) and its steps per
+// pixel.
+void place_depth(const DepthPlane& plane, TriangleSetup& out) {
+    const SnappedVertex& o = plane.origin;
+    out.d_origin = static_cast<float>(o.d + plane.a * (double(out.i0) * kSubpixelScale - o.x) +
+                                      plane.b * (double(out.j0) * kSubpixelScale - o.y));
+    out.d_dx = static_cast<float>(plane.a * kSubpixelScale);
+    out.d_dy = static_cast<float>(plane.b * kSubpixelScale);
+}
+
+}  // namespace
+
+// The depth plane through the snapped corners p.
+void setup_depth(const SnappedVertex (&p)[3], TriangleSetup& out) {
+    place_depth(depth_plane(p), out);
     out.d_min = std::min({p[0].d, p[1].d, p[2].d});
     out.d_max = std::max({p[0].d, p[1].d, p[2].d});
 }
@@ -111,7 +125,7 @@ bool setup_triangle(const SnappedVertex (&in)[3], int width, int height, std::in
                          fits_int32(out.f[k] + tall) && fits_int32(out.f[k] + wide + tall);
     }
     if (shared != nullptr) {
-        setup_depth(shared->plane, out);
+        place_depth(shared->plane, out);
         out.d_min = shared->d_min;
         out.d_max = shared->d_max;
     } else {

@@ -6,6 +6,7 @@
 // scalar and SIMD code compute the same bits.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -42,6 +43,10 @@ struct ViewConstants {
     float m[4][4];  // rows x, y, e, w of the clip transform, m[row][column]
     float half_width, half_height;
     float guard_x, guard_y;  // |x| <= guard_x * w keeps x inside the guard band
+    // Every point has the same w > 0 (the w row is (0, 0, 0, w), as in an
+    // orthographic view such as an area sample's): w is exact, and
+    // projection is affine.
+    bool affine_w;
     int width, height;
 
     explicit ViewConstants(const View& view);
@@ -90,6 +95,18 @@ inline SnappedVertex project(const ViewConstants& vc, const ClipVertex& c) {
     s.y = static_cast<std::int32_t>(round_even((wy - 0.5f) * float(kSubpixelScale)));
     s.d = c.e / c.w;
     return s;
+}
+
+// Whether the box [min_x, max_x] x [min_y, max_y] of snapped positions holds
+// a pixel centre of a width x height viewport.
+inline bool box_holds_pixel_centre(std::int32_t min_x, std::int32_t max_x, std::int32_t min_y,
+                                   std::int32_t max_y, int width, int height) {
+    constexpr std::int32_t kUp = kSubpixelScale - 1;
+    const std::int32_t i0 = std::max(0, (min_x + kUp) >> kSubpixelBits);
+    const std::int32_t i1 = std::min(width - 1, max_x >> kSubpixelBits);
+    const std::int32_t j0 = std::max(0, (min_y + kUp) >> kSubpixelBits);
+    const std::int32_t j1 = std::min(height - 1, max_y >> kSubpixelBits);
+    return i0 <= i1 && j0 <= j1;
 }
 
 // Outcode bits: which side of which clip plane a vertex lies on.
@@ -159,11 +176,20 @@ struct TriangleSetup {
     std::int32_t id;         // the triangle's id (ids are below 2^31)
 };
 
+// The depth plane through three snapped corners (of nonzero area), in
+// double and subpixel units: d(x, y) = origin.d + a (x - origin.x) +
+// b (y - origin.y).
+struct DepthPlane {
+    double a, b;
+    SnappedVertex origin;
+};
+DepthPlane depth_plane(const SnappedVertex (&p)[3]);
+
 // Where a clipped triangle's pieces take their depth from: the plane of its
 // best-conditioned piece (a sliver's corners, snapped, can tilt its plane
 // far off) and the range of the whole polygon's corners.
 struct SharedDepth {
-    SnappedVertex plane[3];
+    DepthPlane plane;
     float d_min, d_max;
 };
 

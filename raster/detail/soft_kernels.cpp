@@ -27,6 +27,10 @@ namespace hn = hwy::HWY_NAMESPACE;
 // Fast-route triangles whose snapped corners span at most this many
 // subpixel units (64 pixels) each way are set up in the front end.
 constexpr std::int32_t kSmallExtent = 1 << 14;
+// Subpixel units by which a clipped triangle's box is widened before it is
+// found to hold no pixel centre (rounding moves its pieces' corners by at
+// most a few).
+constexpr std::int32_t kClipSlack = 16;
 
 // Boxes larger than this many pixels are drawn block by block.
 constexpr int kBlockedArea = 2 * Framebuffer::kBlock * Framebuffer::kBlock;
@@ -379,6 +383,7 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
         auto all_left = hn::FirstN(df, n - base), all_right = all_left, all_bottom = all_left,
              all_top = all_left, all_near = all_left, all_far = all_left;
         auto clip = hn::FirstN(df, 0);  // none yet
+        auto beyond_guard = clip;
         auto not_finite = hn::FirstN(df, 0);
         const auto valid = hn::FirstN(df, n - base);
         VF clip_coords[3][4];
@@ -422,6 +427,7 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
             const VF gx = hn::Mul(guard_x, cw), gy = hn::Mul(guard_y, cw);
             const auto guard = hn::Or(hn::Gt(hn::Abs(cx), gx), hn::Gt(hn::Abs(cy), gy));
             clip = hn::Or(clip, hn::Or(near, guard));
+            beyond_guard = hn::Or(beyond_guard, guard);
         }
         if constexpr (kInside) {
             all_left = all_right = all_bottom = all_top = all_near = all_far = hn::FirstN(df, 0);
@@ -466,7 +472,27 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
         // One pixel centre in the whole (unclamped) box: then every corner
         // is within 256 units of it, which draw_single_pixels relies on.
         auto single = hn::And(hn::Eq(ci0, ci1), hn::Eq(cj0, cj1));
-        auto live = hn::AndNot(hn::Or(culled, hn::AndNot(clip, empty)), valid);
+        auto dropped = hn::Or(culled, hn::AndNot(clip, empty));
+        // With affine w, the pieces of a triangle clipped at the near plane
+        // alone lie in its corners' box up to rounding: each step of the
+        // projection is monotone, w is exact, and a vertex clipping makes is
+        // off its edge by a few ulps of the guard band (below one subpixel
+        // unit). So when that box widened by kClipSlack holds no pixel
+        // centre of the viewport, neither does any piece.
+        const auto near_only = hn::AndNot(beyond_guard, clip);
+        if (vc.affine_w && !hn::AllFalse(df, near_only)) {
+            const VI slack = hn::Set(di, kClipSlack);
+            const VI wi0 = hn::Max(
+                zero_i, hn::ShiftRight<kSubpixelBits>(hn::Add(hn::Sub(min_x, slack), round_up)));
+            const VI wi1 =
+                hn::Min(last_column, hn::ShiftRight<kSubpixelBits>(hn::Add(max_x, slack)));
+            const VI wj0 = hn::Max(
+                zero_i, hn::ShiftRight<kSubpixelBits>(hn::Add(hn::Sub(min_y, slack), round_up)));
+            const VI wj1 = hn::Min(last_row, hn::ShiftRight<kSubpixelBits>(hn::Add(max_y, slack)));
+            const auto wide_empty = hn::RebindMask(df, hn::Or(hn::Gt(wi0, wi1), hn::Gt(wj0, wj1)));
+            dropped = hn::Or(dropped, hn::And(near_only, wide_empty));
+        }
+        auto live = hn::AndNot(dropped, valid);
         // Most small triangles of a large set cover no pixel centre: their
         // depth is not needed.
         if (hn::AllFalse(df, live)) return;

@@ -705,6 +705,47 @@ TEST(SoftRenderer, BatchesBetweenPixelCentresAreSkippedWithoutChangingAPixel) {
     }
 }
 
+// Tiny triangles across the near plane of an orthographic view, around
+// pixel centres (covering them or not) and around pixel corners: those whose
+// corners all lie well between centres are dropped before clipping, the rest
+// clipped and drawn, and the picture is the reference's.
+TEST(SoftRenderer, ClippedTrianglesBetweenPixelCentresAreDroppedWithoutChangingAPixel) {
+    constexpr int kW = 37, kH = 29;
+    const View view = window_view(kW, kH);  // w = 1 everywhere; near plane z = -1
+    TestRng rng(71);
+    Soup soup;
+    int between = 0;
+    for (int t = 0; t < 600; ++t) {
+        const double i = double(rng.below(kW - 1)), j = double(rng.below(kH - 1));
+        const bool near_centre = t % 2 == 0;
+        const double cx = i + (near_centre ? 0.5 : 1.0) + rng.uniform(-0.1, 0.1);
+        const double cy = j + (near_centre ? 0.5 : 1.0) + rng.uniform(-0.1, 0.1);
+        // One corner in front of the near plane, two behind it, or the
+        // other way round.
+        const bool one_in_front = rng.below(2) == 0;
+        const float front = float(rng.uniform(-1.3, -1.05)), back = float(rng.uniform(-0.95, 0.5));
+        const double spread = near_centre ? 0.35 : 0.12;
+        glm::vec3 corners[3];
+        for (int c = 0; c < 3; ++c) {
+            const bool in_front = (c == 0) == one_in_front;
+            corners[c] =
+                glm::vec3(float(cx + rng.uniform(-spread, spread)),
+                          float(cy + rng.uniform(-spread, spread)), in_front ? front : back);
+        }
+        soup.add(corners[0], corners[1], corners[2]);
+        between += near_centre ? 0 : 1;  // its corners are 0.26 pixel or more from every centre
+    }
+    const scene::Scene s = std::move(soup).scene("clipped clusters");
+    const ItemSet items(s);
+    expect_same_as_reference(items, view, "clipped clusters");
+    SoftRenderer renderer;
+    ItemBuffer out;
+    renderer.render(items, view, out);
+    EXPECT_LE(renderer.last_stats().clipped, items.size() - std::size_t(between));
+    EXPECT_GT(renderer.last_stats().clipped, items.size() / 4);
+    EXPECT_GT(out.visible().size(), 30u) << "the triangles around centres are drawn";
+}
+
 // The 8 corners of batch b's box in clip coordinates, in double.
 std::array<glm::dvec4, 8> batch_box_in_clip(const ItemSet& items, std::size_t b, const View& view) {
     std::array<glm::dvec4, 8> out;
