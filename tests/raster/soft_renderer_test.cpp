@@ -502,6 +502,51 @@ TEST(SoftRenderer, CoarseDepthSkipsOnlyWhatIsHidden) {
     EXPECT_GT(stats.hidden_blocks, 0u);
 }
 
+// In a small view a wall covers columns 0..19 of 32: the blocks of columns
+// 16..31 are never full, so their coarse depth hides nothing, and only the
+// pixels themselves show that the small triangles behind the wall in
+// columns 16..19 are hidden. Those reaching past column 19 are drawn.
+TEST(SoftRenderer, SmallViewsHideSmallTrianglesOnTheirPixels) {
+    constexpr int kSize = 32;
+    const View view = window_view(kSize, kSize);  // x, y window; z ndc depth
+    Soup soup;
+    // The wall, at ndc depth -0.5 (nearer than everything else), drawn first
+    // as the occluder its box (20 x 32 pixels) makes it.
+    soup.add({0, 0, -0.5f}, {20, 0, -0.5f}, {20, 32, -0.5f});
+    soup.add({0, 0, -0.5f}, {20, 32, -0.5f}, {0, 32, -0.5f});
+    TestRng rng(73);
+    int behind = 0;
+    for (int k = 0; k < 120; ++k) {
+        // Boxes of about 2 x 3 pixels, from column 16 on; those reaching
+        // past column 19 (x > 19.5) are partly uncovered.
+        const float x = 16.2f + float(rng.uniform(0.0, k % 3 == 0 ? 12.0 : 1.3));
+        const float y = float(rng.uniform(1.0, 28.0));
+        const float z = float(rng.uniform(0.0, 0.9));
+        soup.add({x, y, z}, {x + 2.2f, y + 0.4f, z}, {x + 0.7f, y + 3.1f, z});
+        behind += x + 2.2f < 19.5f ? 1 : 0;
+    }
+    const scene::Scene s = std::move(soup).scene("wall and small triangles");
+    const ItemSet items(s);
+    expect_same_as_reference(items, view, "wall");
+    SoftRenderer renderer;
+    ItemBuffer out;
+    renderer.render(items, view, out);
+    EXPECT_GE(renderer.last_stats().hidden, std::size_t(behind));
+    EXPECT_GT(behind, 50);
+    // The wall wins every pixel it covers; small triangles show beside it.
+    int beside = 0;
+    for (int j = 0; j < kSize; ++j) {
+        for (int i = 0; i < kSize; ++i) {
+            const std::uint32_t id = out.ids[std::size_t(j) * kSize + std::size_t(i)];
+            if (i < 20) {
+                EXPECT_LT(id, 2u) << i << ", " << j;
+            }
+            beside += i >= 20 && id != kNoItem ? 1 : 0;
+        }
+    }
+    EXPECT_GT(beside, 20);
+}
+
 TEST(ItemSet, BatchBoxesBoundTheirTrianglesExactly) {
     TestRng rng(47);
     const scene::Scene s = layered_scene(rng);
