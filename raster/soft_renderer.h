@@ -37,7 +37,8 @@ struct SoftStats {
     std::size_t clipped = 0;         // sent through clipping (near plane, guard band)
     std::size_t hidden = 0;          // dropped before drawing: behind the coarse depth or,
                                      // small ones in small views, every pixel of their box
-    std::size_t hidden_blocks = 0;   // blocks of large triangles skipped on coarse depth
+    std::size_t hidden_blocks = 0;   // blocks of large triangles skipped on coarse depth, or
+                                     // wholly nearer than the near plane
 };
 
 struct SoftConfig {

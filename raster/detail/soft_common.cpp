@@ -22,7 +22,6 @@ ViewConstants::ViewConstants(const View& view) : width(view.width), height(view.
     half_height = 0.5f * float(height);
     guard_x = 1.0f + 2.0f * kGuardBand / float(width);
     guard_y = 1.0f + 2.0f * kGuardBand / float(height);
-    affine_w = m[3][0] == 0.0f && m[3][1] == 0.0f && m[3][2] == 0.0f && m[3][3] > 0.0f;
 }
 
 namespace {

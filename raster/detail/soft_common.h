@@ -43,10 +43,6 @@ struct ViewConstants {
     float m[4][4];  // rows x, y, e, w of the clip transform, m[row][column]
     float half_width, half_height;
     float guard_x, guard_y;  // |x| <= guard_x * w keeps x inside the guard band
-    // Every point has the same w > 0 (the w row is (0, 0, 0, w), as in an
-    // orthographic view such as an area sample's): w is exact, and
-    // projection is affine.
-    bool affine_w;
     int width, height;
 
     explicit ViewConstants(const View& view);
@@ -119,6 +115,7 @@ enum Outcode : unsigned {
     kFar = 32,
     kGuard = 64,       // outside the guard band in x or y
     kNotFinite = 128,  // a clip coordinate overflowed float
+    kTooNear = 256,    // reversed depth above 2, or at or behind the eye's plane
 };
 
 inline unsigned outcode(const ViewConstants& vc, const ClipVertex& c) {
@@ -131,6 +128,7 @@ inline unsigned outcode(const ViewConstants& vc, const ClipVertex& c) {
     // has and a well-formed view puts beyond its near plane anyway: such a
     // corner is clipped, never projected.
     if (c.e > c.w || !(c.w > 0.0f)) code |= kNear;
+    if (c.e * 0.5f > c.w || !(c.w > 0.0f)) code |= kTooNear;
     if (c.e < 0.0f) code |= kFar;  // z > w
     const float gx = vc.guard_x * c.w, gy = vc.guard_y * c.w;
     if (c.x > gx || c.x < -gx || c.y > gy || c.y < -gy) code |= kGuard;
@@ -145,12 +143,22 @@ enum class Route : std::uint8_t { kCulled, kFast, kClip };
 
 // Triangles whose coordinates overflow float under the view (beyond 1e30 or
 // so) are not drawn: no clipping or snapping could place them.
+//
+// A triangle across the near plane is clipped only when a corner is too
+// near (kTooNear) or outside the guard band. Otherwise it is drawn whole and
+// cut pixel by pixel, like one across the far plane: a pixel whose depth is
+// nearer than the near plane is not drawn (pixel_depth). Projection is sound
+// there (w > 0, inside the guard band), reversed depth is affine in window
+// space and keeps its precision below 2, and triangles sharing an edge stay
+// watertight, where clipping would give each its own new corners. Area
+// samples, whose front plane is a cell's face through the scene, cut many
+// triangles this way.
 inline Route route(unsigned c0, unsigned c1, unsigned c2) {
     if ((c0 & c1 & c2 & (kLeft | kRight | kBottom | kTop | kNear | kFar)) != 0 ||
         ((c0 | c1 | c2) & kNotFinite) != 0) {
         return Route::kCulled;
     }
-    if (((c0 | c1 | c2) & (kNear | kGuard)) != 0) return Route::kClip;
+    if (((c0 | c1 | c2) & (kTooNear | kGuard)) != 0) return Route::kClip;
     return Route::kFast;
 }
 
@@ -218,12 +226,13 @@ inline float plane_depth(const TriangleSetup& t, int di, int dj) {
 // which for a steep sliver's extrapolated plane can be large; a clipped
 // piece takes the plane of its polygon's largest piece and the range of the
 // whole polygon, which that plane need not meet exactly),
-// false beyond the far plane (d < 0), at most 1, and -0 as +0.
+// false beyond the far plane (d < 0) or nearer than the near one (d > 1;
+// see route), and -0 as +0.
 inline bool pixel_depth(const TriangleSetup& t, float plane, float& d) {
     d = plane > t.d_min ? plane : t.d_min;
     d = d < t.d_max ? d : t.d_max;
-    if (!(d >= 0.0f)) return false;
-    d = (d < 1.0f ? d : 1.0f) + 0.0f;
+    if (!(d >= 0.0f && d <= 1.0f)) return false;
+    d = d + 0.0f;
     return true;
 }
 

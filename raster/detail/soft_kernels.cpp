@@ -27,10 +27,6 @@ namespace hn = hwy::HWY_NAMESPACE;
 // Fast-route triangles whose snapped corners span at most this many
 // subpixel units (64 pixels) each way are set up in the front end.
 constexpr std::int32_t kSmallExtent = 1 << 14;
-// Subpixel units by which a clipped triangle's box is widened before it is
-// found to hold no pixel centre (rounding moves its pieces' corners by at
-// most a few).
-constexpr std::int32_t kClipSlack = 16;
 
 // Boxes larger than this many pixels are drawn block by block.
 constexpr int kBlockedArea = 2 * Framebuffer::kBlock * Framebuffer::kBlock;
@@ -383,7 +379,6 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
         auto all_left = hn::FirstN(df, n - base), all_right = all_left, all_bottom = all_left,
              all_top = all_left, all_near = all_left, all_far = all_left;
         auto clip = hn::FirstN(df, 0);  // none yet
-        auto beyond_guard = clip;
         auto not_finite = hn::FirstN(df, 0);
         const auto valid = hn::FirstN(df, n - base);
         VF clip_coords[3][4];
@@ -415,8 +410,11 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
             }
             const VF neg_w = hn::Neg(cw);
             // Beyond the near plane, or at or behind the eye's plane (never
-            // so for a well-formed view; see outcode).
-            const auto near = hn::Or(hn::Gt(ce, cw), hn::Not(hn::Gt(cw, zero)));
+            // so for a well-formed view; see outcode); too near to be cut
+            // pixel by pixel (see route).
+            const auto behind_eye = hn::Not(hn::Gt(cw, zero));
+            const auto near = hn::Or(hn::Gt(ce, cw), behind_eye);
+            const auto too_near = hn::Or(hn::Gt(hn::Mul(ce, half), cw), behind_eye);
             all_left = hn::And(all_left, hn::Lt(cx, neg_w));
             all_right = hn::And(all_right, hn::Gt(cx, cw));
             all_bottom = hn::And(all_bottom, hn::Lt(cy, neg_w));
@@ -426,8 +424,7 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
             // |x| > g is outcode's x > g || x < -g for every g, NaN included.
             const VF gx = hn::Mul(guard_x, cw), gy = hn::Mul(guard_y, cw);
             const auto guard = hn::Or(hn::Gt(hn::Abs(cx), gx), hn::Gt(hn::Abs(cy), gy));
-            clip = hn::Or(clip, hn::Or(near, guard));
-            beyond_guard = hn::Or(beyond_guard, guard);
+            clip = hn::Or(clip, hn::Or(too_near, guard));
         }
         if constexpr (kInside) {
             all_left = all_right = all_bottom = all_top = all_near = all_far = hn::FirstN(df, 0);
@@ -472,27 +469,7 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
         // One pixel centre in the whole (unclamped) box: then every corner
         // is within 256 units of it, which draw_single_pixels relies on.
         auto single = hn::And(hn::Eq(ci0, ci1), hn::Eq(cj0, cj1));
-        auto dropped = hn::Or(culled, hn::AndNot(clip, empty));
-        // With affine w, the pieces of a triangle clipped at the near plane
-        // alone lie in its corners' box up to rounding: each step of the
-        // projection is monotone, w is exact, and a vertex clipping makes is
-        // off its edge by a few ulps of the guard band (below one subpixel
-        // unit). So when that box widened by kClipSlack holds no pixel
-        // centre of the viewport, neither does any piece.
-        const auto near_only = hn::AndNot(beyond_guard, clip);
-        if (vc.affine_w && !hn::AllFalse(df, near_only)) {
-            const VI slack = hn::Set(di, kClipSlack);
-            const VI wi0 = hn::Max(
-                zero_i, hn::ShiftRight<kSubpixelBits>(hn::Add(hn::Sub(min_x, slack), round_up)));
-            const VI wi1 =
-                hn::Min(last_column, hn::ShiftRight<kSubpixelBits>(hn::Add(max_x, slack)));
-            const VI wj0 = hn::Max(
-                zero_i, hn::ShiftRight<kSubpixelBits>(hn::Add(hn::Sub(min_y, slack), round_up)));
-            const VI wj1 = hn::Min(last_row, hn::ShiftRight<kSubpixelBits>(hn::Add(max_y, slack)));
-            const auto wide_empty = hn::RebindMask(df, hn::Or(hn::Gt(wi0, wi1), hn::Gt(wj0, wj1)));
-            dropped = hn::Or(dropped, hn::And(near_only, wide_empty));
-        }
-        auto live = hn::AndNot(dropped, valid);
+        auto live = hn::AndNot(hn::Or(culled, hn::AndNot(clip, empty)), valid);
         // Most small triangles of a large set cover no pixel centre: their
         // depth is not needed.
         if (hn::AllFalse(df, live)) return;
@@ -690,8 +667,8 @@ HWY_INLINE VI write_pixels(const SpanConstants& c, Mask inside, VF plane, VI old
     VF d = hn::Min(hn::Max(plane, c.d_min), c.d_max);
     auto ok = inside;
     if (!c.in_range) {
-        ok = hn::And(inside, hn::RebindMask(di, hn::Ge(d, c.zero_f)));
-        d = hn::Add(hn::Min(d, c.one_f), c.zero_f);
+        ok = hn::And(inside, hn::RebindMask(di, hn::And(hn::Ge(d, c.zero_f), hn::Le(d, c.one_f))));
+        d = hn::Add(d, c.zero_f);
     }
     const VI d_bits = hn::BitCast(di, d);
     auto win = hn::And(ok, hn::Gt(d_bits, old_d));
@@ -874,19 +851,23 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
                 if (lo < 0) active |= 1 << k;
             }
             if (miss) continue;
-            float d_hi = -INFINITY;
-            for (const int dj : {y0 - t.j0, y1 - t.j0}) {
-                for (const int di : {x0 - t.i0, x1 - t.i0})
-                    d_hi = std::max(d_hi, plane_depth(t, di, dj));
-            }
+            // The plane is linear: over the block it is largest at the
+            // corner its steps point to and least at the opposite one (the
+            // margin covers the rounding at both and at every pixel).
+            const int high_x = t.d_dx > 0.0f ? x1 : x0, high_y = t.d_dy > 0.0f ? y1 : y0;
+            const float d_hi = plane_depth(t, high_x - t.i0, high_y - t.j0);
+            const float d_lo = plane_depth(t, x0 + x1 - high_x - t.i0, y0 + y1 - high_y - t.j0);
             // Pixels are the plane kept to [d_min, d_max] (for a clipped
             // piece that range is the whole polygon's, which its plane need
-            // not meet), and clamping is monotone: so is the bound (d_max
-            // should the plane give NaN).
-            const float high = d_hi + margin;
+            // not meet), and clamping is monotone: so are the bounds (d_max
+            // and d_min should the plane give NaN).
+            const float high = d_hi + margin, low = d_lo - margin;
             const float upper = high < t.d_max ? std::max(high, t.d_min) : t.d_max;
+            const float lower = low > t.d_min ? std::min(low, t.d_max) : t.d_min;
             float& coarse = fb.coarse[std::size_t(by) * std::size_t(fb.blocks_x) + std::size_t(bx)];
-            if (upper < coarse) {
+            // Behind what the block holds, or (a triangle cut at the near
+            // plane pixel by pixel) wholly nearer than the near plane.
+            if (upper < coarse || lower > 1.0f) {
                 ++stats.hidden_blocks;
                 continue;
             }

@@ -647,8 +647,10 @@ TEST(ItemSet, StoresTheOrderWithTheSmallerBatchBoxes) {
 }
 
 // Small triangles about the near plane, between it and the far one and
-// well inside the guard band: a batch's box that reaches nearer than the
-// near plane must still send its triangles through clipping.
+// well inside the guard band, half of them reaching from behind it to a
+// third of its distance (reversed depth above 2: too near to be cut pixel
+// by pixel): a batch's box that reaches nearer than the near plane must
+// still send such triangles through clipping.
 TEST(SoftRenderer, TrianglesAcrossTheNearPlaneAreClippedInEveryBatch) {
     Soup soup;
     TestRng rng(67);
@@ -657,7 +659,8 @@ TEST(SoftRenderer, TrianglesAcrossTheNearPlaneAreClippedInEveryBatch) {
         const float z = -1.0f + float(rng.uniform(-0.3, 0.3));
         const glm::vec3 p(float(rng.uniform(-0.3, 0.3)) * -z, float(rng.uniform(-0.3, 0.3)) * -z,
                           z);
-        soup.add(p, p + glm::vec3(0.08f, 0.01f, 0.05f), p + glm::vec3(0.02f, 0.07f, -0.06f));
+        const glm::vec3 b = k % 2 == 0 ? p * (-0.3f / z) : p + glm::vec3(0.08f, 0.01f, 0.05f);
+        soup.add(p, b, p + glm::vec3(0.02f, 0.07f, -0.06f));
     }
     const scene::Scene s = std::move(soup).scene("near plane");
     const ItemSet items(s);
@@ -750,45 +753,97 @@ TEST(SoftRenderer, BatchesBetweenPixelCentresAreSkippedWithoutChangingAPixel) {
     }
 }
 
-// Tiny triangles across the near plane of an orthographic view, around
-// pixel centres (covering them or not) and around pixel corners: those whose
-// corners all lie well between centres are dropped before clipping, the rest
-// clipped and drawn, and the picture is the reference's.
-TEST(SoftRenderer, ClippedTrianglesBetweenPixelCentresAreDroppedWithoutChangingAPixel) {
+// Triangles of a few pixels across the near plane of an orthographic view
+// (w = 1; ndc z = world z, near plane z = -1) are drawn without clipping and
+// cut pixel by pixel: each pixel shows the nearest triangle whose plane at
+// the pixel centre lies between the near and far planes, computed here in
+// double (pixels within 1/128 pixel of an edge, or in depth within 1e-5 plus
+// what a plane changes over 1/128 pixel of the near plane or of another
+// triangle, are left out).
+TEST(SoftRenderer, TrianglesAcrossTheNearPlaneAreCutPixelByPixel) {
     constexpr int kW = 37, kH = 29;
-    const View view = window_view(kW, kH);  // w = 1 everywhere; near plane z = -1
+    const View view = window_view(kW, kH);
     TestRng rng(71);
     Soup soup;
-    int between = 0;
-    for (int t = 0; t < 600; ++t) {
-        const double i = double(rng.below(kW - 1)), j = double(rng.below(kH - 1));
-        const bool near_centre = t % 2 == 0;
-        const double cx = i + (near_centre ? 0.5 : 1.0) + rng.uniform(-0.1, 0.1);
-        const double cy = j + (near_centre ? 0.5 : 1.0) + rng.uniform(-0.1, 0.1);
-        // One corner in front of the near plane, two behind it, or the
-        // other way round.
-        const bool one_in_front = rng.below(2) == 0;
-        const float front = float(rng.uniform(-1.3, -1.05)), back = float(rng.uniform(-0.95, 0.5));
-        const double spread = near_centre ? 0.35 : 0.12;
+    for (int t = 0; t < 300; ++t) {
+        const double x = rng.uniform(0.0, kW), y = rng.uniform(0.0, kH);
         glm::vec3 corners[3];
-        for (int c = 0; c < 3; ++c) {
-            const bool in_front = (c == 0) == one_in_front;
-            corners[c] =
-                glm::vec3(float(cx + rng.uniform(-spread, spread)),
-                          float(cy + rng.uniform(-spread, spread)), in_front ? front : back);
+        for (auto& c : corners) {
+            c = glm::vec3(float(x + rng.uniform(-4.0, 4.0)), float(y + rng.uniform(-4.0, 4.0)),
+                          float(rng.uniform(-1.8, 0.2)));
         }
         soup.add(corners[0], corners[1], corners[2]);
-        between += near_centre ? 0 : 1;  // its corners are 0.26 pixel or more from every centre
     }
-    const scene::Scene s = std::move(soup).scene("clipped clusters");
+    const scene::Scene s = std::move(soup).scene("across the near plane");
     const ItemSet items(s);
-    expect_same_as_reference(items, view, "clipped clusters");
+    expect_same_as_reference(items, view, "across the near plane");
     SoftRenderer renderer;
     ItemBuffer out;
     renderer.render(items, view, out);
-    EXPECT_LE(renderer.last_stats().clipped, items.size() - std::size_t(between));
-    EXPECT_GT(renderer.last_stats().clipped, items.size() / 4);
-    EXPECT_GT(out.visible().size(), 30u) << "the triangles around centres are drawn";
+    EXPECT_EQ(renderer.last_stats().clipped, 0u);
+
+    std::size_t checked = 0, cut = 0;
+    for (int j = 0; j < kH; ++j) {
+        for (int i = 0; i < kW; ++i) {
+            const glm::dvec2 p(i + 0.5, j + 0.5);
+            struct Candidate {
+                double z, tolerance;
+                std::uint32_t id;
+            };
+            std::vector<Candidate> candidates;
+            bool unclear = false, in_front = false;
+            for (std::uint32_t id = 0; id < s.triangle_count(); ++id) {
+                const auto v = s.vertices(id);
+                const glm::dvec3 a(v[0]), b(v[1]), c(v[2]);
+                // Barycentric weights of p in the triangle's (x, y).
+                const double area = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+                if (area == 0.0) continue;
+                const double wa = ((b.x - p.x) * (c.y - p.y) - (c.x - p.x) * (b.y - p.y)) / area;
+                const double wb = ((c.x - p.x) * (a.y - p.y) - (a.x - p.x) * (c.y - p.y)) / area;
+                const double wc = 1.0 - wa - wb;
+                // Distances to the edges in pixels, from the weights.
+                const double edge_a = std::abs(wa * area) / glm::length(glm::dvec2(c - b));
+                const double edge_b = std::abs(wb * area) / glm::length(glm::dvec2(a - c));
+                const double edge_c = std::abs(wc * area) / glm::length(glm::dvec2(b - a));
+                if (std::min({edge_a, edge_b, edge_c}) <= 1.0 / 128.0) {
+                    unclear = true;
+                    continue;
+                }
+                if (wa < 0.0 || wb < 0.0 || wc < 0.0) continue;
+                const double z = wa * a.z + wb * b.z + wc * c.z;
+                // Snapping moves corners by up to 1/512 pixel: allow for
+                // what the plane changes over 1/128.
+                const double dz_dx = ((b.z - a.z) * (c.y - a.y) - (c.z - a.z) * (b.y - a.y)) / area;
+                const double dz_dy = ((c.z - a.z) * (b.x - a.x) - (b.z - a.z) * (c.x - a.x)) / area;
+                const double tolerance = 1e-5 + (std::abs(dz_dx) + std::abs(dz_dy)) / 128.0;
+                if (std::abs(z + 1.0) < tolerance) unclear = true;
+                if (z < -1.0) {
+                    in_front = true;
+                    continue;
+                }
+                candidates.push_back({z, tolerance, id});
+            }
+            // The nearest, unless a rival lies within the tolerances of both.
+            std::uint32_t best = kNoItem;
+            if (!candidates.empty()) {
+                const Candidate nearest = *std::min_element(
+                    candidates.begin(), candidates.end(),
+                    [](const Candidate& x, const Candidate& y) { return x.z < y.z; });
+                for (const Candidate& other : candidates) {
+                    unclear =
+                        unclear || (other.id != nearest.id &&
+                                    other.z - nearest.z < other.tolerance + nearest.tolerance);
+                }
+                best = nearest.id;
+            }
+            if (unclear) continue;
+            ++checked;
+            cut += in_front ? 1 : 0;
+            EXPECT_EQ(out.ids[std::size_t(j) * kW + std::size_t(i)], best) << i << ", " << j;
+        }
+    }
+    EXPECT_GT(checked, std::size_t(kW * kH) / 2);
+    EXPECT_GT(cut, 100u) << "pixels where a triangle lies in front of the near plane";
 }
 
 // The 8 corners of batch b's box in clip coordinates, in double.
