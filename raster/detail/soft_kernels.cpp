@@ -878,12 +878,15 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
                             : draw_box<true, false>(t, c, x0, x1, y0, y1, base, 0, fb);
             // When the box holds the whole block, the loops saw every pixel
             // of it: their least depth is the block's. Otherwise pixels
-            // outside the box may be nearer or empty: read them all.
+            // outside the box may be nearer or empty: read them all, unless
+            // the pixels seen already hold the block's least depth at or
+            // below what it had (or an empty one), which then stays.
             const int block_x1 = std::min(fb.width, bx * kB + kB) - 1;
             const int block_y1 = std::min(fb.height, by * kB + kB) - 1;
+            const bool raises = least >= 0 && std::bit_cast<float>(least) > coarse;
             if (x0 == bx * kB && x1 == block_x1 && y0 == by * kB && y1 == block_y1) {
-                if (least >= 0) coarse = std::max(coarse, std::bit_cast<float>(least));
-            } else {
+                if (raises) coarse = std::bit_cast<float>(least);
+            } else if (raises) {
                 coarse = std::max(coarse, block_min_depth(fb, bx, by));
             }
             fb.coarse_max = std::max(fb.coarse_max, coarse);
