@@ -13,7 +13,8 @@ namespace rc5d::raster {
 
 ItemSet::ItemSet(const scene::Scene& scene, std::span<const std::uint32_t> ids)
     : ids_(ids.begin(), ids.end()) {
-    std::sort(ids_.begin(), ids_.end());
+    // Callers mostly pass ids sorted already.
+    if (!std::is_sorted(ids_.begin(), ids_.end())) std::sort(ids_.begin(), ids_.end());
     ids_.erase(std::unique(ids_.begin(), ids_.end()), ids_.end());
     if (!ids_.empty()) RC5D_CHECK_LT(ids_.back(), scene.triangle_count());
     build(scene);
