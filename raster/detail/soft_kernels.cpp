@@ -851,9 +851,9 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
                 if (lo < 0) active |= 1 << k;
             }
             if (miss) continue;
-            // The plane is linear: over the block it is largest at the
-            // corner its steps point to and least at the opposite one (the
-            // margin covers the rounding at both and at every pixel).
+            // The pixels' plane values, each rounded the same way, are
+            // monotone along each axis: over the block they are largest at
+            // the corner the steps point to and least at the opposite one.
             const int high_x = t.d_dx > 0.0f ? x1 : x0, high_y = t.d_dy > 0.0f ? y1 : y0;
             const float d_hi = plane_depth(t, high_x - t.i0, high_y - t.j0);
             const float d_lo = plane_depth(t, x0 + x1 - high_x - t.i0, y0 + y1 - high_y - t.j0);
