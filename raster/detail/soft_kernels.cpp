@@ -835,25 +835,19 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
         const int y0 = std::max(by * kB, t.j0), y1 = std::min(by * kB + kB - 1, t.j1);
         int first_x, last_x;
         if (!columns_in_rows(t, y0, y1, first_x, last_x)) continue;
+        // The edges at the start of this row of blocks, and how far they
+        // change down it.
+        std::int64_t row_base[3], tall[3];
+        for (int k = 0; k < 3; ++k) {
+            row_base[k] = t.f[k] + t.step_y[k] * (y0 - t.j0);
+            tall[k] = t.step_y[k] * (y1 - y0);
+        }
         for (int bx = first_x / kB; bx <= last_x / kB; ++bx) {
             const int x0 = std::max(bx * kB, t.i0), x1 = std::min(bx * kB + kB - 1, t.i1);
-            bool miss = false;
-            int active = 0;
-            std::int64_t base[3];
-            for (int k = 0; k < 3; ++k) {
-                base[k] = t.f[k] + t.step_x[k] * (x0 - t.i0) + t.step_y[k] * (y0 - t.j0);
-                const std::int64_t wide = t.step_x[k] * (x1 - x0), tall = t.step_y[k] * (y1 - y0);
-                const std::int64_t lo =
-                    base[k] + std::min<std::int64_t>(wide, 0) + std::min<std::int64_t>(tall, 0);
-                const std::int64_t hi =
-                    base[k] + std::max<std::int64_t>(wide, 0) + std::max<std::int64_t>(tall, 0);
-                miss = miss || hi < 0;
-                if (lo < 0) active |= 1 << k;
-            }
-            if (miss) continue;
-            // The pixels' plane values, each rounded the same way, are
-            // monotone along each axis: over the block they are largest at
-            // the corner the steps point to and least at the opposite one.
+            // Depth first, which is cheaper than the edges: the pixels'
+            // plane values, each rounded the same way, are monotone along
+            // each axis, so over the block they are largest at the corner
+            // the steps point to and least at the opposite one.
             const int high_x = t.d_dx > 0.0f ? x1 : x0, high_y = t.d_dy > 0.0f ? y1 : y0;
             const float d_hi = plane_depth(t, high_x - t.i0, high_y - t.j0);
             const float d_lo = plane_depth(t, x0 + x1 - high_x - t.i0, y0 + y1 - high_y - t.j0);
@@ -871,6 +865,21 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
                 ++stats.hidden_blocks;
                 continue;
             }
+            // The edges at the block's corners (linear, so extreme there).
+            bool miss = false;
+            int active = 0;
+            std::int64_t base[3];
+            for (int k = 0; k < 3; ++k) {
+                base[k] = row_base[k] + t.step_x[k] * (x0 - t.i0);
+                const std::int64_t wide = t.step_x[k] * (x1 - x0);
+                const std::int64_t lo =
+                    base[k] + std::min<std::int64_t>(wide, 0) + std::min<std::int64_t>(tall[k], 0);
+                const std::int64_t hi =
+                    base[k] + std::max<std::int64_t>(wide, 0) + std::max<std::int64_t>(tall[k], 0);
+                miss = miss || hi < 0;
+                if (lo < 0) active |= 1 << k;
+            }
+            if (miss) continue;
             // An edge crossing the block is within |wide| + |tall| < 2^28 of
             // zero everywhere in it, so its values there fit in 32 bits.
             const std::int32_t least =
