@@ -34,11 +34,12 @@ struct SoftStats {
     std::size_t inside_batches = 0;  // the rest wholly inside the view: no outcode tests
     std::size_t one_pixel = 0;       // drawn by the front end's one-pixel path
     std::size_t set_up = 0;          // set up and rasterised (clipped pieces counted once each)
-    std::size_t clipped = 0;         // sent through clipping (near plane, guard band)
+    std::size_t clipped = 0;         // clipped: a corner too near, or outside the guard band
     std::size_t hidden = 0;          // dropped before drawing: behind the coarse depth or,
                                      // small ones in small views, every pixel of their box
-    std::size_t hidden_blocks = 0;   // blocks of large triangles skipped on coarse depth, or
-                                     // wholly nearer than the near plane
+    std::size_t hidden_blocks = 0;   // blocks of large triangles skipped on coarse depth
+                                     // (before their edges are tested), or wholly nearer
+                                     // than the near plane
 };
 
 struct SoftConfig {
