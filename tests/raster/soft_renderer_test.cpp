@@ -403,6 +403,22 @@ void expect_same_as_reference(const ItemSet& items, const View& view, const std:
     }
 }
 
+// One SIMD render's picture and statistics, after checking that every SIMD
+// target gives the scalar reference's bits for it.
+struct CheckedRender {
+    ItemBuffer out;
+    SoftStats stats;
+};
+CheckedRender render_like_reference(const ItemSet& items, const View& view,
+                                    const std::string& what) {
+    expect_same_as_reference(items, view, what);
+    SoftRenderer renderer;
+    CheckedRender r;
+    renderer.render(items, view, r.out);
+    r.stats = renderer.last_stats();
+    return r;
+}
+
 TEST(SoftRenderer, EverySimdTargetMatchesTheScalarReferenceBitForBit) {
     const auto targets = SoftRenderer::simd_targets();
     ASSERT_GE(targets.size(), 2u) << "at least one SIMD target and the scalar emulation";
@@ -488,11 +504,8 @@ TEST(SoftRenderer, CoarseDepthSkipsOnlyWhatIsHidden) {
     for (const auto& [w, h] : {std::pair{17, 3}, std::pair{33, 20}, std::pair{100, 37},
                                std::pair{64, 64}, std::pair{4096, 1}, std::pair{300, 200}}) {
         const View view = camera_view(scene::PinholeCamera(scene::Viewpoint{}, w, h), 0.1, 100.0);
-        expect_same_as_reference(items, view, std::to_string(w) + "x" + std::to_string(h));
-        SoftRenderer renderer;
-        ItemBuffer out;
-        renderer.render(items, view, out);
-        const SoftStats& last = renderer.last_stats();
+        const SoftStats last =
+            render_like_reference(items, view, std::to_string(w) + "x" + std::to_string(h)).stats;
         EXPECT_EQ(last.triangles, items.size());
         EXPECT_GT(last.clipped, 0u) << "the floor crosses the near plane";
         stats.hidden += last.hidden;
@@ -527,11 +540,8 @@ TEST(SoftRenderer, SmallViewsHideSmallTrianglesOnTheirPixels) {
     }
     const scene::Scene s = std::move(soup).scene("wall and small triangles");
     const ItemSet items(s);
-    expect_same_as_reference(items, view, "wall");
-    SoftRenderer renderer;
-    ItemBuffer out;
-    renderer.render(items, view, out);
-    EXPECT_GE(renderer.last_stats().hidden, std::size_t(behind));
+    const auto [out, stats] = render_like_reference(items, view, "wall");
+    EXPECT_GE(stats.hidden, std::size_t(behind));
     EXPECT_GT(behind, 50);
     // The wall wins every pixel it covers; small triangles show beside it.
     int beside = 0;
@@ -668,11 +678,7 @@ TEST(SoftRenderer, TrianglesAcrossTheNearPlaneAreClippedInEveryBatch) {
     vp.fovy_degrees = 60.0;
     for (const int size : {32, 100}) {
         const View view = camera_view(scene::PinholeCamera(vp, size, size), 1.0, 50.0);
-        expect_same_as_reference(items, view, std::to_string(size));
-        SoftRenderer renderer;
-        ItemBuffer out;
-        renderer.render(items, view, out);
-        EXPECT_GT(renderer.last_stats().clipped, 50u);
+        EXPECT_GT(render_like_reference(items, view, std::to_string(size)).stats.clipped, 50u);
     }
 }
 
@@ -776,11 +782,8 @@ TEST(SoftRenderer, TrianglesAcrossTheNearPlaneAreCutPixelByPixel) {
     }
     const scene::Scene s = std::move(soup).scene("across the near plane");
     const ItemSet items(s);
-    expect_same_as_reference(items, view, "across the near plane");
-    SoftRenderer renderer;
-    ItemBuffer out;
-    renderer.render(items, view, out);
-    EXPECT_EQ(renderer.last_stats().clipped, 0u);
+    const auto [out, stats] = render_like_reference(items, view, "across the near plane");
+    EXPECT_EQ(stats.clipped, 0u);
 
     std::size_t checked = 0, cut = 0;
     for (int j = 0; j < kH; ++j) {
@@ -1049,10 +1052,7 @@ TEST(SoftRenderer, TrianglesWhoseClipCoordinatesOverflowAreDroppedAlike) {
     ASSERT_EQ(items.size(), 5u) << "none is degenerate";
     ASSERT_EQ(items.max_magnitude(), INFINITY);
     const View view = camera_view(scene::PinholeCamera(scene::Viewpoint{}, 40, 30), 0.1, 100.0);
-    expect_same_as_reference(items, view, "overflow");
-    SoftRenderer renderer;
-    ItemBuffer out;
-    renderer.render(items, view, out);
+    const ItemBuffer out = render_like_reference(items, view, "overflow").out;
     std::map<std::uint32_t, int> seen;
     for (const std::uint32_t id : out.ids) ++seen[id];
     EXPECT_GT(seen[0], 0);
