@@ -101,13 +101,30 @@ BenchCell random_cell(const scene::Scene& s, Rng& rng) {
     return c;
 }
 
-// Point-samples from the exit face of random cells.
-std::vector<BenchView> point_views(const scene::Scene& s, std::uint64_t seed) {
+// A sample (anything with view(w, h) and pixel_ray(i, j, w, h)) as a view.
+template <typename Sample>
+BenchView bench_view(const Sample& sample) {
+    return {[sample](int w, int h) { return sample.view(w, h); },
+            [sample](int i, int j, int w, int h) { return sample.pixel_ray(i, j, w, h); }};
+}
+
+// kViewsPerKind views, each the sample make(cell, rng, scene diagonal)
+// gives for a random cell.
+template <typename Make>
+std::vector<BenchView> cell_views(const scene::Scene& s, std::uint64_t seed, Make&& make) {
     Rng rng(seed);
     const double diagonal = glm::length(glm::dvec3(s.bounds().extent()));
     std::vector<BenchView> out;
     while (out.size() < kViewsPerKind) {
         const BenchCell c = random_cell(s, rng);
+        out.push_back(bench_view(make(c, rng, diagonal)));
+    }
+    return out;
+}
+
+// Point-samples from the exit face of random cells.
+std::vector<BenchView> point_views(const scene::Scene& s, std::uint64_t seed) {
+    return cell_views(s, seed, [](const BenchCell& c, Rng& rng, double diagonal) {
         raster::PointSample p;
         p.face = c.face;
         for (int k = 0; k < 3; ++k) p.origin[k] = rng.uniform(c.lo[k], c.hi[k]);
@@ -118,21 +135,15 @@ std::vector<BenchView> point_views(const scene::Scene& s, std::uint64_t seed) {
         p.v1 = c.v1;
         p.near = 1e-4 * diagonal;
         p.far = 2.0 * diagonal;
-        out.push_back({[p](int w, int h) { return p.view(w, h); },
-                       [p](int i, int j, int w, int h) { return p.pixel_ray(i, j, w, h); }});
-    }
-    return out;
+        return p;
+    });
 }
 
 // Area-samples (sheared orthographic views) from the exit face of random
 // cells, the face the cell's directions leave through, in a direction of
 // the cell.
 std::vector<BenchView> area_views(const scene::Scene& s, std::uint64_t seed) {
-    Rng rng(seed);
-    const double diagonal = glm::length(glm::dvec3(s.bounds().extent()));
-    std::vector<BenchView> out;
-    while (out.size() < kViewsPerKind) {
-        const BenchCell c = random_cell(s, rng);
+    return cell_views(s, seed, [](const BenchCell& c, Rng& rng, double diagonal) {
         raster::AreaSample a;
         a.box_lo = c.lo;
         a.box_hi = c.hi;
@@ -142,10 +153,8 @@ std::vector<BenchView> area_views(const scene::Scene& s, std::uint64_t seed) {
         a.u = rng.uniform(c.u0, c.u1);
         a.v = rng.uniform(c.v0, c.v1);
         a.far = 2.0 * diagonal;
-        out.push_back({[a](int w, int h) { return a.view(w, h); },
-                       [a](int i, int j, int w, int h) { return a.pixel_ray(i, j, w, h); }});
-    }
-    return out;
+        return a;
+    });
 }
 
 std::vector<std::unique_ptr<BenchScene>> load_scenes() {
