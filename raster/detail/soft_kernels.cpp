@@ -659,16 +659,22 @@ struct SpanConstants {
 // the pixels hold, which are returned as they are after. pixel_depth and
 // the depth rule, in vectors: Max and Min are its clamps' a > b ? a : b and
 // a < b ? a : b on every target while b (a bound, finite) is not NaN; the
-// ids are read only on a tie.
-template <typename Mask>
+// ids are read only on a tie. With kPlain the caller knows that every plane
+// value here lies in [d_min, d_max] and in (0, 1]: pixel_depth then keeps it
+// as it is.
+template <bool kPlain = false, typename Mask>
 HWY_INLINE VI write_pixels(const SpanConstants& c, Mask inside, VF plane, VI old_d,
                            std::int32_t* depth, std::int32_t* owner) {
     const DI di;
-    VF d = hn::Min(hn::Max(plane, c.d_min), c.d_max);
+    VF d = plane;
     auto ok = inside;
-    if (!c.in_range) {
-        ok = hn::And(inside, hn::RebindMask(di, hn::And(hn::Ge(d, c.zero_f), hn::Le(d, c.one_f))));
-        d = hn::Add(d, c.zero_f);
+    if constexpr (!kPlain) {
+        d = hn::Min(hn::Max(plane, c.d_min), c.d_max);
+        if (!c.in_range) {
+            ok = hn::And(inside,
+                         hn::RebindMask(di, hn::And(hn::Ge(d, c.zero_f), hn::Le(d, c.one_f))));
+            d = hn::Add(d, c.zero_f);
+        }
     }
     const VI d_bits = hn::BitCast(di, d);
     auto win = hn::And(ok, hn::Gt(d_bits, old_d));
@@ -686,27 +692,28 @@ HWY_INLINE VI write_pixels(const SpanConstants& c, Mask inside, VF plane, VI old
 
 // Covers columns x0..x1 of rows y0..y1 (inside the triangle's box), one
 // column of Lanes() pixels at a time, top to bottom: each pixel is written
-// at most once, so the order is free. Only the edges in `active` (bit k for
-// edge k) are tested, their functions at (x0, y0) given in `base` (exact in
-// 32 bits there; the others hold everywhere). A column's edge values and
+// at most once, so the order is free. Only kEdges edges are tested, those
+// numbered in `edges`, their functions at (x0, y0) given in `base` (exact
+// in 32 bits there; the others hold everywhere). A column's edge values and
 // depth-plane part are formed once and the edges stepped a row at a time;
 // integer arithmetic wraps, so the lanes past x1 may overflow: they are
-// masked. Without kEdges (active is 0) every pixel is covered. With kLeast,
-// returns the least depth bits of the pixels visited as they are afterwards
-// (negative while one of them is empty).
-template <bool kLeast, bool kEdges>
+// masked. With kLeast, returns the least depth bits of the pixels visited as
+// they are afterwards (negative while one of them is empty). kPlain: see
+// write_pixels.
+template <bool kLeast, int kEdges, bool kPlain>
 std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int x0, int x1, int y0,
-                      int y1, const std::int64_t (&base)[3], int active, Framebuffer& fb) {
+                      int y1, const std::int64_t (&base)[3], const int (&edges)[3],
+                      Framebuffer& fb) {
     const DF df;
     const DI di;
     const VF d_dy = hn::Set(df, t.d_dy), one = hn::Set(df, 1.0f);
     const VI none = hn::Set(di, std::numeric_limits<std::int32_t>::max());
     VI low = none;
     const VI end = hn::Set(di, x1 - x0);
-    VI step_y[3];
-    for (int k = 0; k < 3; ++k) {
-        // An edge not tested stays zero: its Or below changes nothing.
-        step_y[k] = hn::Set(di, (active & (1 << k)) != 0 ? std::int32_t(t.step_y[k]) : 0);
+    VI step_x[3], step_y[3];
+    for (int k = 0; k < kEdges; ++k) {
+        step_x[k] = c.step_x[edges[k]];
+        step_y[k] = hn::Set(di, std::int32_t(t.step_y[edges[k]]));
     }
     const std::size_t width = std::size_t(fb.width);
     for (int column = 0; column <= x1 - x0; column += c.lanes) {
@@ -715,11 +722,9 @@ std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int x0, in
         const VI di_v = hn::Add(offset, hn::Set(di, x0 - t.i0));
         const VF column_depth = hn::Add(c.d_origin, hn::Mul(c.d_dx, hn::ConvertTo(df, di_v)));
         VI edge[3];
-        for (int k = 0; k < 3; ++k) {
-            edge[k] = (active & (1 << k)) != 0
-                          ? hn::Add(hn::Set(di, static_cast<std::int32_t>(base[k])),
-                                    hn::Mul(offset, c.step_x[k]))
-                          : c.zero;
+        for (int k = 0; k < kEdges; ++k) {
+            edge[k] = hn::Add(hn::Set(di, static_cast<std::int32_t>(base[edges[k]])),
+                              hn::Mul(offset, step_x[k]));
         }
         const std::size_t first = std::size_t(y0) * width + std::size_t(x0 + column);
         std::int32_t* depth = fb.depth_bits.data() + first;
@@ -730,17 +735,19 @@ std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int x0, in
         for (int j = y0; j <= y1; ++j, depth += width, owner += width, row = hn::Add(row, one)) {
             const VI old_d = hn::LoadU(di, depth);
             auto inside = columns;
-            if constexpr (kEdges) {
+            if constexpr (kEdges > 0) {
                 // (Highway 1.0 has no integer >= or <=: all >= 0 iff their
                 // or is.)
-                const VI any_negative = hn::Or(hn::Or(edge[0], edge[1]), edge[2]);
+                VI any_negative = edge[0];
+                for (int k = 1; k < kEdges; ++k) any_negative = hn::Or(any_negative, edge[k]);
                 inside = hn::AndNot(hn::Lt(any_negative, c.zero), columns);
-                for (int k = 0; k < 3; ++k) edge[k] = hn::Add(edge[k], step_y[k]);
+                for (int k = 0; k < kEdges; ++k) edge[k] = hn::Add(edge[k], step_y[k]);
             }
             VI now = old_d;
-            if (!kEdges || !hn::AllFalse(di, inside)) {
+            if (kEdges == 0 || !hn::AllFalse(di, inside)) {
                 const VF dy = hn::Mul(d_dy, row);
-                now = write_pixels(c, inside, hn::Add(column_depth, dy), old_d, depth, owner);
+                now =
+                    write_pixels<kPlain>(c, inside, hn::Add(column_depth, dy), old_d, depth, owner);
             }
             if constexpr (kLeast) low = hn::Min(low, hn::IfThenElse(columns, now, none));
         }
@@ -752,7 +759,8 @@ std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int x0, in
 void rasterize_rows(const TriangleSetup& t, Framebuffer& fb) {
     const SpanConstants c(t);
     const std::int64_t f[3] = {t.f[0], t.f[1], t.f[2]};
-    draw_box<false, true>(t, c, t.i0, t.i1, t.j0, t.j1, f, 0b111, fb);
+    constexpr int kAll[3] = {0, 1, 2};
+    draw_box<false, 3, false>(t, c, t.i0, t.i1, t.j0, t.j1, f, kAll, fb);
 }
 
 std::int64_t floor_div(std::int64_t a, std::int64_t b) {  // b > 0
@@ -824,6 +832,12 @@ float block_min_depth(const Framebuffer& fb, int bx, int by) {
 // skipped. None of it changes a pixel's result.
 void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats) {
     const SpanConstants c(t);
+    // By the number of edges that cross the block, and whether its plane
+    // values need no clamp.
+    static constexpr decltype(&draw_box<true, 0, false>) draw_part[8] = {
+        draw_box<true, 0, false>, draw_box<true, 0, true>,  draw_box<true, 1, false>,
+        draw_box<true, 1, true>,  draw_box<true, 2, false>, draw_box<true, 2, true>,
+        draw_box<true, 3, false>, draw_box<true, 3, true>};
     constexpr int kB = Framebuffer::kBlock;
     // Bounds on the float depth of any pixel of the box: the plane's value
     // at the corners, widened by more than the rounding of plane_depth.
@@ -867,7 +881,7 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
             }
             // The edges at the block's corners (linear, so extreme there).
             bool miss = false;
-            int active = 0;
+            int count = 0, edges[3] = {};
             std::int64_t base[3];
             for (int k = 0; k < 3; ++k) {
                 base[k] = row_base[k] + t.step_x[k] * (x0 - t.i0);
@@ -877,14 +891,17 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
                 const std::int64_t hi =
                     base[k] + std::max<std::int64_t>(wide, 0) + std::max<std::int64_t>(tall[k], 0);
                 miss = miss || hi < 0;
-                if (lo < 0) active |= 1 << k;
+                if (lo < 0) edges[count++] = k;
             }
             if (miss) continue;
+            // Every pixel's plane value (the extremes d_lo and d_hi, computed
+            // as the pixel loops compute them) within the corners' range and
+            // in (0, 1]: pixel_depth keeps it as it is.
+            const bool plain = d_lo > 0.0f && d_hi <= 1.0f && d_lo >= t.d_min && d_hi <= t.d_max;
             // An edge crossing the block is within |wide| + |tall| < 2^28 of
             // zero everywhere in it, so its values there fit in 32 bits.
             const std::int32_t least =
-                active != 0 ? draw_box<true, true>(t, c, x0, x1, y0, y1, base, active, fb)
-                            : draw_box<true, false>(t, c, x0, x1, y0, y1, base, 0, fb);
+                draw_part[count * 2 + (plain ? 1 : 0)](t, c, x0, x1, y0, y1, base, edges, fb);
             // When the box holds the whole block, the loops saw every pixel
             // of it: their least depth is the block's. Otherwise pixels
             // outside the box may be nearer or empty: read them all, unless
