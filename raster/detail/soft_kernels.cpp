@@ -691,42 +691,44 @@ HWY_INLINE VI write_pixels(const SpanConstants& c, Mask inside, VF plane, VI old
 }
 
 // Covers columns x0..x1 of rows y0..y1 (inside the triangle's box), one
-// column of Lanes() pixels at a time, top to bottom: each pixel is written
-// at most once, so the order is free. Only kEdges edges are tested, those
-// numbered in `edges`, their functions at (x0, y0) given in `base` (exact
-// in 32 bits there; the others hold everywhere). A column's edge values and
+// column of Lanes() pixels at a time from column xa <= x0 (the block's
+// first, for the block path: then a vector holds the same pixels in every
+// row of the block), top to bottom: each pixel is written at most once, so
+// the order is free. Only kEdges edges are tested, those numbered in
+// `edges`, their functions at (xa, y0) given in `base` (exact in 32 bits
+// there; the others hold everywhere). A column's edge values and
 // depth-plane part are formed once and the edges stepped a row at a time;
-// integer arithmetic wraps, so the lanes past x1 may overflow: they are
-// masked. With kLeast, returns the least depth bits of the pixels visited as
-// they are afterwards (negative while one of them is empty). kPlain: see
-// write_pixels.
+// integer arithmetic wraps, so the lanes outside x0..x1 may overflow: they
+// are masked. With kLeast, returns the least depth bits, afterwards, of every
+// lane the vectors visited in rows y0..y1 (negative while one is empty; lanes
+// past the viewport's last column hold other pixels, which can only lower
+// it). kPlain: see write_pixels.
 template <bool kLeast, int kEdges, bool kPlain>
-std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int x0, int x1, int y0,
-                      int y1, const std::int64_t (&base)[3], const int (&edges)[3],
+std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int xa, int x0, int x1,
+                      int y0, int y1, const std::int64_t (&base)[3], const int (&edges)[3],
                       Framebuffer& fb) {
     const DF df;
     const DI di;
     const VF d_dy = hn::Set(df, t.d_dy), one = hn::Set(df, 1.0f);
-    const VI none = hn::Set(di, std::numeric_limits<std::int32_t>::max());
-    VI low = none;
-    const VI end = hn::Set(di, x1 - x0);
+    VI low = hn::Set(di, std::numeric_limits<std::int32_t>::max());
+    const VI start = hn::Set(di, x0 - xa), end = hn::Set(di, x1 - xa);
     VI step_x[3], step_y[3];
     for (int k = 0; k < kEdges; ++k) {
         step_x[k] = c.step_x[edges[k]];
         step_y[k] = hn::Set(di, std::int32_t(t.step_y[edges[k]]));
     }
     const std::size_t width = std::size_t(fb.width);
-    for (int column = 0; column <= x1 - x0; column += c.lanes) {
+    for (int column = (x0 - xa) / c.lanes * c.lanes; column <= x1 - xa; column += c.lanes) {
         const VI offset = hn::Add(hn::Set(di, column), c.iota);
-        const auto columns = hn::Not(hn::Gt(offset, end));
-        const VI di_v = hn::Add(offset, hn::Set(di, x0 - t.i0));
+        const auto columns = hn::AndNot(hn::Lt(offset, start), hn::Not(hn::Gt(offset, end)));
+        const VI di_v = hn::Add(offset, hn::Set(di, xa - t.i0));
         const VF column_depth = hn::Add(c.d_origin, hn::Mul(c.d_dx, hn::ConvertTo(df, di_v)));
         VI edge[3];
         for (int k = 0; k < kEdges; ++k) {
             edge[k] = hn::Add(hn::Set(di, static_cast<std::int32_t>(base[edges[k]])),
                               hn::Mul(offset, step_x[k]));
         }
-        const std::size_t first = std::size_t(y0) * width + std::size_t(x0 + column);
+        const std::size_t first = std::size_t(y0) * width + std::size_t(xa + column);
         std::int32_t* depth = fb.depth_bits.data() + first;
         std::int32_t* owner = fb.id_data() + first;
         // The row's depth part d_dy * float(j - j0), the row number kept as
@@ -749,7 +751,7 @@ std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int x0, in
                 now =
                     write_pixels<kPlain>(c, inside, hn::Add(column_depth, dy), old_d, depth, owner);
             }
-            if constexpr (kLeast) low = hn::Min(low, hn::IfThenElse(columns, now, none));
+            if constexpr (kLeast) low = hn::Min(low, now);
         }
     }
     return hn::GetLane(hn::MinOfLanes(di, low));
@@ -760,7 +762,7 @@ void rasterize_rows(const TriangleSetup& t, Framebuffer& fb) {
     const SpanConstants c(t);
     const std::int64_t f[3] = {t.f[0], t.f[1], t.f[2]};
     constexpr int kAll[3] = {0, 1, 2};
-    draw_box<false, 3, false>(t, c, t.i0, t.i1, t.j0, t.j1, f, kAll, fb);
+    draw_box<false, 3, false>(t, c, t.i0, t.i0, t.i1, t.j0, t.j1, f, kAll, fb);
 }
 
 std::int64_t floor_div(std::int64_t a, std::int64_t b) {  // b > 0
@@ -802,9 +804,10 @@ bool columns_in_rows(const TriangleSetup& t, int y0, int y1, int& first, int& la
 
 // The least reversed depth in block (bx, by) (its part inside the viewport)
 // as it stands, or -1 while a pixel of it is empty: a lower bound for
-// Framebuffer::coarse. Rows are read as whole vectors (the buffer's padding
-// allows it) and the lanes past the right edge are ignored.
-float block_min_depth(const Framebuffer& fb, int bx, int by) {
+// Framebuffer::coarse. Rows skip_y0..skip_y1 (whose least is known; -1 for
+// none) are left out. Rows are read as whole vectors (the buffer's padding allows it) and
+// the lanes past the right edge are ignored.
+float block_min_depth(const Framebuffer& fb, int bx, int by, int skip_y0, int skip_y1) {
     const DI di;
     constexpr int kB = Framebuffer::kBlock;
     const int lanes = static_cast<int>(hn::Lanes(di));
@@ -813,6 +816,10 @@ float block_min_depth(const Framebuffer& fb, int bx, int by) {
     const int x1 = std::min(fb.width, bx * kB + kB);
     const int y1 = std::min(fb.height, by * kB + kB);
     for (int y = by * kB; y < y1; ++y) {
+        if (y == skip_y0) {
+            y = skip_y1;
+            continue;
+        }
         const std::int32_t* row = fb.depth_bits.data() + std::size_t(y) * std::size_t(fb.width);
         for (int x = bx * kB; x < x1; x += lanes) {
             const auto inside = hn::FirstN(di, std::size_t(x1 - x));
@@ -879,41 +886,50 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
                 ++stats.hidden_blocks;
                 continue;
             }
-            // The edges at the block's corners (linear, so extreme there).
+            // The edges at the block's corners (linear, so extreme there),
+            // and at its first column xa, where the vectors start.
             bool miss = false;
             int count = 0, edges[3] = {};
+            const int xa = bx * kB;
             std::int64_t base[3];
             for (int k = 0; k < 3; ++k) {
-                base[k] = row_base[k] + t.step_x[k] * (x0 - t.i0);
+                const std::int64_t at_x0 = row_base[k] + t.step_x[k] * (x0 - t.i0);
                 const std::int64_t wide = t.step_x[k] * (x1 - x0);
                 const std::int64_t lo =
-                    base[k] + std::min<std::int64_t>(wide, 0) + std::min<std::int64_t>(tall[k], 0);
+                    at_x0 + std::min<std::int64_t>(wide, 0) + std::min<std::int64_t>(tall[k], 0);
                 const std::int64_t hi =
-                    base[k] + std::max<std::int64_t>(wide, 0) + std::max<std::int64_t>(tall[k], 0);
+                    at_x0 + std::max<std::int64_t>(wide, 0) + std::max<std::int64_t>(tall[k], 0);
                 miss = miss || hi < 0;
                 if (lo < 0) edges[count++] = k;
+                base[k] = at_x0 - t.step_x[k] * (x0 - xa);
             }
             if (miss) continue;
             // Every pixel's plane value (the extremes d_lo and d_hi, computed
             // as the pixel loops compute them) within the corners' range and
             // in (0, 1]: pixel_depth keeps it as it is.
             const bool plain = d_lo > 0.0f && d_hi <= 1.0f && d_lo >= t.d_min && d_hi <= t.d_max;
-            // An edge crossing the block is within |wide| + |tall| < 2^28 of
-            // zero everywhere in it, so its values there fit in 32 bits.
+            // An edge crossing the box is within |wide| + |tall| < 2^28 of
+            // zero everywhere in it, and within 15 |step_x| < 2^27 more in
+            // the block's columns to its left: 32 bits hold it.
             const std::int32_t least =
-                draw_part[count * 2 + (plain ? 1 : 0)](t, c, x0, x1, y0, y1, base, edges, fb);
-            // When the box holds the whole block, the loops saw every pixel
-            // of it: their least depth is the block's. Otherwise pixels
-            // outside the box may be nearer or empty: read them all, unless
-            // the pixels seen already hold the block's least depth at or
-            // below what it had (or an empty one), which then stays.
-            const int block_x1 = std::min(fb.width, bx * kB + kB) - 1;
+                draw_part[count * 2 + (plain ? 1 : 0)](t, c, xa, x0, x1, y0, y1, base, edges, fb);
+            // The vectors held rows y0..y1 of the block, and all its columns
+            // unless some vector of them lay wholly outside the box. Their
+            // least depth, where it is no more than the coarse depth (or
+            // empty), shows that the block's least is too: it stays.
+            // Otherwise the block's other pixels are read.
+            if (least < 0 || !(std::bit_cast<float>(least) > coarse)) continue;
+            const int block_x1 = std::min(fb.width, xa + kB) - 1;
             const int block_y1 = std::min(fb.height, by * kB + kB) - 1;
-            const bool raises = least >= 0 && std::bit_cast<float>(least) > coarse;
-            if (x0 == bx * kB && x1 == block_x1 && y0 == by * kB && y1 == block_y1) {
-                if (raises) coarse = std::bit_cast<float>(least);
-            } else if (raises) {
-                coarse = std::max(coarse, block_min_depth(fb, bx, by));
+            const int lanes = c.lanes;
+            if ((x0 - xa) / lanes == 0 && (x1 - xa) / lanes == (block_x1 - xa) / lanes) {
+                float held = std::bit_cast<float>(least);
+                if (y0 != by * kB || y1 != block_y1) {
+                    held = std::min(held, block_min_depth(fb, bx, by, y0, y1));
+                }
+                coarse = std::max(coarse, held);
+            } else {
+                coarse = std::max(coarse, block_min_depth(fb, bx, by, -1, -1));
             }
             fb.coarse_max = std::max(fb.coarse_max, coarse);
         }
