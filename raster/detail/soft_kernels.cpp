@@ -771,33 +771,23 @@ std::int64_t floor_div(std::int64_t a, std::int64_t b) {  // b > 0
 
 // The columns of the triangle's box where it may cover a pixel centre in
 // some row y0..y1: each edge is a half-plane in x on each row, and being
-// linear in y it is widest at y0 or y1. False when there are none.
+// linear in y it is widest in the row where its function is largest, y0 or
+// y1. False when there are none.
 bool columns_in_rows(const TriangleSetup& t, int y0, int y1, int& first, int& last) {
     first = t.i0;
     last = t.i1;
     for (int k = 0; k < 3; ++k) {
         const std::int64_t sx = t.step_x[k];
-        std::int64_t row_lo = std::numeric_limits<std::int64_t>::max();
-        std::int64_t row_hi = std::numeric_limits<std::int64_t>::min();
-        for (const int y : {y0, y1}) {
-            // F(x, y) = g + sx (x - i0) >= 0 with g = F(i0, y).
-            const std::int64_t g = t.f[k] + t.step_y[k] * (y - t.j0);
-            std::int64_t lo, hi;
-            if (sx > 0) {
-                lo = t.i0 + floor_div(-g + sx - 1, sx);  // ceil(-g / sx)
-                hi = t.i1;
-            } else if (sx < 0) {
-                lo = t.i0;
-                hi = t.i0 + floor_div(g, -sx);
-            } else {
-                lo = g >= 0 ? t.i0 : t.i1 + 1;
-                hi = g >= 0 ? t.i1 : t.i0 - 1;
-            }
-            row_lo = std::min(row_lo, lo);
-            row_hi = std::max(row_hi, hi);
+        // F(x, y) = g + sx (x - i0) >= 0 with g = F(i0, y), at its widest.
+        const std::int64_t g = t.f[k] + t.step_y[k] * ((t.step_y[k] > 0 ? y1 : y0) - t.j0);
+        if (sx > 0) {
+            first = static_cast<int>(std::max<std::int64_t>(
+                first, t.i0 + floor_div(-g + sx - 1, sx)));  // i0 + ceil(-g / sx)
+        } else if (sx < 0) {
+            last = static_cast<int>(std::min<std::int64_t>(last, t.i0 + floor_div(g, -sx)));
+        } else if (g < 0) {
+            return false;
         }
-        first = static_cast<int>(std::max<std::int64_t>(first, row_lo));
-        last = static_cast<int>(std::min<std::int64_t>(last, row_hi));
     }
     return first <= last;
 }
