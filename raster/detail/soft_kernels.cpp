@@ -718,7 +718,9 @@ std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int xa, in
         step_y[k] = hn::Set(di, std::int32_t(t.step_y[edges[k]]));
     }
     const std::size_t width = std::size_t(fb.width);
-    for (int column = (x0 - xa) / c.lanes * c.lanes; column <= x1 - xa; column += c.lanes) {
+    // (Lanes() is a constant on fixed-width targets: no division.)
+    const int lanes = static_cast<int>(hn::Lanes(di));
+    for (int column = (x0 - xa) / lanes * lanes; column <= x1 - xa; column += lanes) {
         const VI offset = hn::Add(hn::Set(di, column), c.iota);
         const auto columns = hn::AndNot(hn::Lt(offset, start), hn::Not(hn::Gt(offset, end)));
         const VI di_v = hn::Add(offset, hn::Set(di, xa - t.i0));
@@ -911,7 +913,7 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
             if (least < 0 || !(std::bit_cast<float>(least) > coarse)) continue;
             const int block_x1 = std::min(fb.width, xa + kB) - 1;
             const int block_y1 = std::min(fb.height, by * kB + kB) - 1;
-            const int lanes = c.lanes;
+            const int lanes = static_cast<int>(hn::Lanes(DI()));
             if ((x0 - xa) / lanes == 0 && (x1 - xa) / lanes == (block_x1 - xa) / lanes) {
                 float held = std::bit_cast<float>(least);
                 if (y0 != by * kB || y1 != block_y1) {
