@@ -631,7 +631,6 @@ struct SpanConstants {
     VI iota, zero, id;
     VI step_x[3];
     VF zero_f, one_f, d_origin, d_dx, d_min, d_max;
-    int lanes;
     // The corners' depth range lies in (0, 1]: a clamped plane value is
     // then never beyond the far plane, above 1 or -0.
     bool in_range;
@@ -639,7 +638,6 @@ struct SpanConstants {
     explicit SpanConstants(const TriangleSetup& t) {
         const DF df;
         const DI di;
-        lanes = static_cast<int>(hn::Lanes(di));
         iota = hn::Iota(di, 0);
         zero = hn::Zero(di);
         id = hn::Set(di, t.id);
@@ -699,10 +697,9 @@ HWY_INLINE VI write_pixels(const SpanConstants& c, Mask inside, VF plane, VI old
 // there; the others hold everywhere). A column's edge values and
 // depth-plane part are formed once and the edges stepped a row at a time;
 // integer arithmetic wraps, so the lanes outside x0..x1 may overflow: they
-// are masked. With kLeast, returns the least depth bits, afterwards, of every
-// lane the vectors visited in rows y0..y1 (negative while one is empty; lanes
-// past the viewport's last column hold other pixels, which can only lower
-// it). kPlain: see write_pixels.
+// are masked. With kLeast, returns the least depth bits, afterwards, of the
+// pixels the vectors held in rows y0..y1 (negative while one is empty).
+// kPlain: see write_pixels.
 template <bool kLeast, int kEdges, bool kPlain>
 std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int xa, int x0, int x1,
                       int y0, int y1, const std::int64_t (&base)[3], const int (&edges)[3],
@@ -710,8 +707,10 @@ std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int xa, in
     const DF df;
     const DI di;
     const VF d_dy = hn::Set(df, t.d_dy), one = hn::Set(df, 1.0f);
-    VI low = hn::Set(di, std::numeric_limits<std::int32_t>::max());
+    const VI none = hn::Set(di, std::numeric_limits<std::int32_t>::max());
+    VI low = none;
     const VI start = hn::Set(di, x0 - xa), end = hn::Set(di, x1 - xa);
+    const VI last_in_view = hn::Set(di, fb.width - 1 - xa);
     VI step_x[3], step_y[3];
     for (int k = 0; k < kEdges; ++k) {
         step_x[k] = c.step_x[edges[k]];
@@ -736,6 +735,7 @@ std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int xa, in
         // The row's depth part d_dy * float(j - j0), the row number kept as
         // an exact float.
         VF row = hn::Set(df, float(y0 - t.j0));
+        VI column_low = none;
         for (int j = y0; j <= y1; ++j, depth += width, owner += width, row = hn::Add(row, one)) {
             const VI old_d = hn::LoadU(di, depth);
             auto inside = columns;
@@ -753,7 +753,11 @@ std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int xa, in
                 now =
                     write_pixels<kPlain>(c, inside, hn::Add(column_depth, dy), old_d, depth, owner);
             }
-            if constexpr (kLeast) low = hn::Min(low, now);
+            if constexpr (kLeast) column_low = hn::Min(column_low, now);
+        }
+        // Lanes past the viewport's last column held other pixels.
+        if constexpr (kLeast) {
+            low = hn::Min(low, hn::IfThenElse(hn::Gt(offset, last_in_view), none, column_low));
         }
     }
     return hn::GetLane(hn::MinOfLanes(di, low));
@@ -797,8 +801,8 @@ bool columns_in_rows(const TriangleSetup& t, int y0, int y1, int& first, int& la
 // The least reversed depth in block (bx, by) (its part inside the viewport)
 // as it stands, or -1 while a pixel of it is empty: a lower bound for
 // Framebuffer::coarse. Rows skip_y0..skip_y1 (whose least is known; -1 for
-// none) are left out. Rows are read as whole vectors (the buffer's padding allows it) and
-// the lanes past the right edge are ignored.
+// none) are left out. Rows are read as whole vectors (the buffer's padding
+// allows it) and the lanes past the right edge are ignored.
 float block_min_depth(const Framebuffer& fb, int bx, int by, int skip_y0, int skip_y1) {
     const DI di;
     constexpr int kB = Framebuffer::kBlock;

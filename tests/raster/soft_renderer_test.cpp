@@ -557,6 +557,33 @@ TEST(SoftRenderer, SmallViewsHideSmallTrianglesOnTheirPixels) {
     EXPECT_GT(beside, 20);
 }
 
+// A view 40 pixels wide ends in a block 8 pixels wide, whose vectors on a
+// wide target reach past the last column: what those lanes hold (the next
+// row's pixels, or padding after the last row) must not keep the wall in
+// front from making every block's coarse depth its own, or the wall behind
+// would be drawn in the corner block instead of dropped whole.
+TEST(SoftRenderer, BlocksAtTheViewsRightEdgeTakeTheirCoarseDepth) {
+    constexpr int kSize = 40;
+    const View view = window_view(kSize, kSize);  // x, y window; z ndc depth
+    Soup soup;
+    for (const float z : {-0.5f, 0.5f}) {  // the front wall first, then the one behind
+        soup.add({-1, -1, z}, {41, -1, z}, {41, 41, z});
+        soup.add({-1, -1, z}, {41, 41, z}, {-1, 41, z});
+    }
+    const scene::Scene s = std::move(soup).scene("two walls");
+    const ItemSet items(s);
+    const ItemBuffer out = render_like_reference(items, view, "two walls").out;
+    for (const std::uint32_t id : out.ids) ASSERT_LT(id, 2u) << "the front wall hides the other";
+    for (const auto& target : SoftRenderer::simd_targets()) {
+        const PinnedTarget pin(target.bits);
+        SoftRenderer renderer;
+        ItemBuffer got;
+        renderer.render(items, view, got);
+        EXPECT_EQ(renderer.last_stats().hidden, 2u)
+            << target.name << ": the wall behind is not dropped whole";
+    }
+}
+
 TEST(ItemSet, BatchBoxesBoundTheirTrianglesExactly) {
     TestRng rng(47);
     const scene::Scene s = layered_scene(rng);
