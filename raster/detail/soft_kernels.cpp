@@ -827,12 +827,14 @@ float block_min_depth(const Framebuffer& fb, int bx, int by, int skip_y0, int sk
 }
 
 // A large triangle: block by block, each row of blocks only where the edges
-// allow. Blocks the triangle misses are skipped on their corners' edge
-// functions (linear, so extreme at corners); in the
-// others only the edges that cross the block are tested, and those are
-// small there (32 bits, whatever the triangle's size); blocks already
-// nearer everywhere than the triangle can be (Framebuffer::coarse) are
-// skipped. None of it changes a pixel's result.
+// allow. Blocks already nearer everywhere than the triangle can be
+// (Framebuffer::coarse) are skipped first, then those it misses, on their
+// corners' edge functions (linear, so extreme at corners). In the others
+// only the edges that cross the block are tested, and those are small there
+// (32 bits, whatever the triangle's size), and the depth clamp is left out
+// where the block's plane values need none; the least depth the pixel loop
+// gathers then raises the block's coarse depth, reading only the pixels it
+// did not hold. None of it changes a pixel's result.
 void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats) {
     const SpanConstants c(t);
     // By the number of edges that cross the block, and whether its plane
