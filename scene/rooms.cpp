@@ -518,7 +518,13 @@ Rect add_dining_table(MeshBuilder& mesh, Rng& rng, const Frame& f, double w, dou
     if (chance(rng, 0.5)) {
         const double h = range(rng, 0.2, 0.35);
         const double r = range(rng, 0.06, 0.1);
-        const glm::dvec2 p = f.at(range(rng, -w / 2 + 0.15, w / 2 - 0.15), range(rng, -0.1, 0.1));
+        // One draw per statement: the order in which a call's arguments are
+        // evaluated is unspecified (GCC goes right to left, Clang left to
+        // right), and the scene must not depend on the compiler. This is
+        // the order GCC used, so its scenes stay as they were.
+        const double sideways = range(rng, -0.1, 0.1);
+        const double lengthwise = range(rng, -w / 2 + 0.15, w / 2 - 0.15);
+        const glm::dvec2 p = f.at(lengthwise, sideways);
         add_vase(mesh, {p.x, p.y, kTop - kRest}, h, r);
     }
     return f.rect(-w / 2, w / 2, -d / 2, d / 2);
@@ -532,7 +538,10 @@ void add_round_table(MeshBuilder& mesh, Rng& rng, const glm::dvec2& at, double r
                                    {0.14, 0.7},   {0.14, 0.725},  {0.0, 0.725}};
     mesh.revolution({at.x, at.y, 0.0}, pedestal, mesh.slices(0.26));
     if (chance(rng, 0.7)) {
-        add_vase(mesh, {at.x, at.y, kTop - kRest}, range(rng, 0.2, 0.4), range(rng, 0.07, 0.11));
+        // (In GCC's order, as for add_dining_table's vase.)
+        const double r = range(rng, 0.07, 0.11);
+        const double h = range(rng, 0.2, 0.4);
+        add_vase(mesh, {at.x, at.y, kTop - kRest}, h, r);
     }
 }
 

@@ -109,6 +109,15 @@ TEST(Rooms, SameConfigGivesTheSameSceneAndViews) {
     EXPECT_TRUE(same_views(a.views, b.views));
 }
 
+// The default scene's hash as GCC 12 and Clang 14 builds both give it. A
+// generator that let the compiler pick the order of two draws from the
+// random stream (the arguments of one call are evaluated in an unspecified
+// order) gave Clang another scene; this pins the scene across compilers and
+// machines, as DESIGN.md's determinism asks of everything made from it.
+TEST(Rooms, DefaultSceneIsTheSameOnEveryCompiler) {
+    EXPECT_EQ(hash_hex(default_rooms().scene.hash()), "1f5235703619666e");
+}
+
 TEST(Rooms, DifferentSeedsGiveDifferentScenes) {
     const RoomsScene a = generate_rooms({4, 4, 1, 2});
     const RoomsScene b = generate_rooms({4, 4, 2, 2});
