@@ -974,26 +974,29 @@ bool hidden_by_depth(const Framebuffer& fb, int i0, int i1, int j0, int j1, floa
     return true;
 }
 
-// The same tests for a snapped triangle before set-up, from its corners' box
-// and nearest corner (its pixels keep to the corners' depth range): the
-// coarse blocks and, where the viewport has so few of them (16 or fewer)
-// that they seldom hide anything, the pixels of the box themselves when it
-// is no larger than rasterize_rows draws (reading them costs a fraction of
-// drawing them).
-bool hidden_before_setup(const Framebuffer& fb, const SnappedVertex (&v)[3], float nearest) {
-    const std::int32_t min_x = std::min({v[0].x, v[1].x, v[2].x});
-    const std::int32_t max_x = std::max({v[0].x, v[1].x, v[2].x});
-    const std::int32_t min_y = std::min({v[0].y, v[1].y, v[2].y});
-    const std::int32_t max_y = std::max({v[0].y, v[1].y, v[2].y});
-    const int i0 = std::max(0, (min_x + kSubpixelScale - 1) >> kSubpixelBits);
-    const int i1 = std::min(fb.width - 1, max_x >> kSubpixelBits);
-    const int j0 = std::max(0, (min_y + kSubpixelScale - 1) >> kSubpixelBits);
-    const int j1 = std::min(fb.height - 1, max_y >> kSubpixelBits);
+// The same tests for a triangle before set-up, from the pixel box of its
+// snapped corners and its nearest corner (its pixels keep to the corners'
+// depth range): the coarse blocks and, where the viewport has so few of
+// them (16 or fewer) that they seldom hide anything, the pixels of the box
+// themselves when it is no larger than rasterize_rows draws (reading them
+// costs a fraction of drawing them).
+bool hidden_before_setup(const Framebuffer& fb, int i0, int i1, int j0, int j1, float nearest) {
     // The front end passes no empty box on; were one to come, set-up decides.
     if (i0 > i1 || j0 > j1) return false;
     if (hidden_by_coarse(fb, i0, i1, j0, j1, nearest)) return true;
     return fb.coarse.size() <= 16 && (i1 - i0 + 1) * (j1 - j0 + 1) <= kBlockedArea &&
            hidden_by_depth(fb, i0, i1, j0, j1, nearest);
+}
+
+bool hidden_before_setup(const Framebuffer& fb, const SnappedVertex (&v)[3], float nearest) {
+    const std::int32_t min_x = std::min({v[0].x, v[1].x, v[2].x});
+    const std::int32_t max_x = std::max({v[0].x, v[1].x, v[2].x});
+    const std::int32_t min_y = std::min({v[0].y, v[1].y, v[2].y});
+    const std::int32_t max_y = std::max({v[0].y, v[1].y, v[2].y});
+    return hidden_before_setup(fb, std::max(0, (min_x + kSubpixelScale - 1) >> kSubpixelBits),
+                               std::min(fb.width - 1, max_x >> kSubpixelBits),
+                               std::max(0, (min_y + kSubpixelScale - 1) >> kSubpixelBits),
+                               std::min(fb.height - 1, max_y >> kSubpixelBits), nearest);
 }
 
 // The depth at the centre of the triangle's box, kept to its range: what
@@ -1061,7 +1064,13 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
     auto draw_fast = [&](std::size_t n) {
         SnappedVertex snapped[3];
         snapped_corners(n, snapped);
-        if (hidden_before_setup(fb, snapped, scratch.nearest[n])) {
+        // (The front end found the box of a small one.)
+        const bool hidden =
+            scratch.route[n] == kSmall
+                ? hidden_before_setup(fb, scratch.i0[n], scratch.i1[n], scratch.j0[n],
+                                      scratch.j1[n], scratch.nearest[n])
+                : hidden_before_setup(fb, snapped, scratch.nearest[n]);
+        if (hidden) {
             ++scratch.stats.hidden;
             return;
         }
