@@ -1102,11 +1102,16 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
     // piece reaches the near plane, so its nearest corner says little), to
     // seed the coarse depth; then the rest, in set order.
     std::vector<TriangleSetup>& prepared = scratch.prepared;
-    std::vector<std::pair<float, std::int32_t>>& occluders = scratch.occluders;
+    std::vector<std::uint64_t>& occluders = scratch.occluders;
     prepared.clear();
     occluders.clear();
+    // Sort keys: the depth's bits turned so that nearer sorts first (the
+    // usual order-preserving map of float bits to unsigned ones, inverted),
+    // then the index. Integer keys sort faster than pairs under a predicate.
     auto keep = [&](const TriangleSetup& setup) {
-        occluders.emplace_back(centre_depth(setup), static_cast<std::int32_t>(prepared.size()));
+        const auto bits = std::bit_cast<std::uint32_t>(centre_depth(setup));
+        const std::uint32_t nearer_first = (bits & 0x80000000u) != 0 ? bits : ~bits & 0x7FFFFFFFu;
+        occluders.push_back(std::uint64_t{nearer_first} << 32 | prepared.size());
         prepared.push_back(setup);
     };
     for (std::size_t n = 0; n < live_count; ++n) {
@@ -1120,13 +1125,10 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
             if (set_up(n, snapped, setup)) keep(setup);
         }
     }
-    // A total order (the keys are finite: clamped to finite ranges), so the
-    // drawing order does not depend on the sort either.
-    std::sort(occluders.begin(), occluders.end(), [](const auto& a, const auto& b) {
-        return a.first > b.first || (a.first == b.first && a.second < b.second);
-    });
-    for (const auto& o : occluders) {
-        const TriangleSetup& setup = prepared[std::size_t(o.second)];
+    // Distinct keys, so the drawing order does not depend on the sort either.
+    std::sort(occluders.begin(), occluders.end());
+    for (const std::uint64_t key : occluders) {
+        const TriangleSetup& setup = prepared[std::size_t(key & 0xFFFFFFFFu)];
         if (hidden_by_coarse(fb, setup.i0, setup.i1, setup.j0, setup.j1, setup.d_max)) {
             ++scratch.stats.hidden;
         } else {

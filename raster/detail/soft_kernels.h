@@ -37,10 +37,10 @@ struct FrontEndScratch {
     std::vector<float> nearest;
     std::vector<std::int32_t> large;
     std::size_t live_count = 0;
-    std::vector<TriangleSetup> prepared;                    // large ones, set up
-    std::vector<std::pair<float, std::int32_t>> occluders;  // (key, index into prepared)
-    std::vector<std::int32_t> slot_of;                      // index -> slot, or -1
-    SoftStats stats;                                        // of the last render
+    std::vector<TriangleSetup> prepared;   // large ones, set up
+    std::vector<std::uint64_t> occluders;  // sort key, index into prepared
+    std::vector<std::int32_t> slot_of;     // index -> slot, or -1
+    SoftStats stats;                       // of the last render
 
     // Room for n triangles; stores write whole vectors, so more.
     void resize(std::size_t n) {
