@@ -364,8 +364,14 @@ struct StagedLanes {
 // between pixel centres) are staged; the rest (depth, one-pixel drawing,
 // small set-up, the output) then runs on full vectors of staged ones. On
 // AVX-512 that is 3% to 9% of a render at 32^2 and 64^2.
-void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& out,
-               Framebuffer* fb) {
+//
+// kAffine: the view's last row is (0, 0, 0, 1), as an area sample's sheared
+// orthographic view has it, and every corner is finite. Then w is 1 exactly
+// at every corner ((0 x + 0 y) + 0 z + 1 rounds to 1), the divisions by it
+// are identities, and they are left out.
+template <bool kAffine>
+void front_end_for(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& out,
+                   Framebuffer* fb) {
     const DF df;
     const DI di;
     const std::size_t lanes = hn::Lanes(df);
@@ -388,7 +394,7 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
     const VI last_column = hn::Set(di, vc.width - 1), last_row = hn::Set(di, vc.height - 1);
     const VI iota = hn::Iota(di, 0);
     const VI one_i = hn::Set(di, 1), blocked_area = hn::Set(di, kBlockedArea);
-    const VF two = hn::Set(df, 2.0f);
+    const VF two = hn::Set(df, 2.0f), one_f = hn::Set(df, 1.0f);
     std::size_t live_count = 0;
     // A clip coordinate is at most its matrix row's entries times the
     // largest corner coordinate (1 for the last column), in magnitude, plus
@@ -421,7 +427,9 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
         for (int c = 0; c < 3; ++c) {
             snapped_x[c] = hn::LoadU(di, staged.x[c]);
             snapped_y[c] = hn::LoadU(di, staged.y[c]);
-            snapped_d[c] = hn::Div(hn::LoadU(df, staged.e[c]), hn::LoadU(df, staged.w[c]));
+            snapped_d[c] = kAffine
+                               ? hn::LoadU(df, staged.e[c])
+                               : hn::Div(hn::LoadU(df, staged.e[c]), hn::LoadU(df, staged.w[c]));
             min_x = hn::Min(min_x, snapped_x[c]);
             max_x = hn::Max(max_x, snapped_x[c]);
             min_y = hn::Min(min_y, snapped_y[c]);
@@ -567,14 +575,14 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
             const VF y = hn::LoadU(df, items.corner(c, 1) + base);
             const VF z = hn::LoadU(df, items.corner(c, 2) + base);
             VF(&clip_coord)[4] = clip_coords[c];
+            clip_coord[3] = kAffine ? one_f : clip_row(3, x, y, z);
             if constexpr (kInside) {
                 clip_coord[0] = clip_row(0, x, y, z);
                 clip_coord[1] = clip_row(1, x, y, z);
-                clip_coord[3] = clip_row(3, x, y, z);
                 corner_z[c] = z;  // e waits for a live lane
                 continue;
             }
-            for (int r = 0; r < 4; ++r) clip_coord[r] = clip_row(r, x, y, z);
+            for (int r = 0; r < 3; ++r) clip_coord[r] = clip_row(r, x, y, z);
             const VF cx = clip_coord[0], cy = clip_coord[1], ce = clip_coord[2], cw = clip_coord[3];
             if (check_finite) {
                 not_finite = hn::Or(not_finite,
@@ -595,7 +603,8 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
             all_near = hn::And(all_near, near);
             all_far = hn::And(all_far, hn::Lt(ce, zero));
             // |x| > g is outcode's x > g || x < -g for every g, NaN included.
-            const VF gx = hn::Mul(guard_x, cw), gy = hn::Mul(guard_y, cw);
+            const VF gx = kAffine ? guard_x : hn::Mul(guard_x, cw);
+            const VF gy = kAffine ? guard_y : hn::Mul(guard_y, cw);
             const auto guard = hn::Or(hn::Gt(hn::Abs(cx), gx), hn::Gt(hn::Abs(cy), gy));
             clip = hn::Or(clip, hn::Or(too_near, guard));
         }
@@ -612,7 +621,7 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
         VI snapped_x[3], snapped_y[3];
         for (int c = 0; c < 3; ++c) {
             const VF cx = clip_coords[c][0], cy = clip_coords[c][1], cw = clip_coords[c][3];
-            const VF nx = hn::Div(cx, cw), ny = hn::Div(cy, cw);
+            const VF nx = kAffine ? cx : hn::Div(cx, cw), ny = kAffine ? cy : hn::Div(cy, cw);
             const VF wx = hn::Add(hn::Mul(nx, half_w), half_w);
             const VF wy = hn::Add(hn::Mul(hn::Neg(ny), half_h), half_h);
             const VF sx = hn::Mul(hn::Sub(wx, half), scale);
@@ -667,7 +676,7 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
             stage_i(snapped_x[c], staged.x[c]);
             stage_i(snapped_y[c], staged.y[c]);
             stage_f(clip_coords[c][2], staged.e[c]);
-            stage_f(clip_coords[c][3], staged.w[c]);
+            if constexpr (!kAffine) stage_f(clip_coords[c][3], staged.w[c]);
         }
         stage_i(hn::VecFromMask(di, hn::RebindMask(di, clip)), staged.clip);
         staged.count += count;
@@ -713,6 +722,17 @@ void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& o
     }
     if (staged.count > 0) finish(staged.count);
     out.live_count = live_count;
+}
+
+void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& out,
+               Framebuffer* fb) {
+    const bool affine = vc.m[3][0] == 0.0f && vc.m[3][1] == 0.0f && vc.m[3][2] == 0.0f &&
+                        vc.m[3][3] == 1.0f && std::isfinite(items.max_magnitude());
+    if (affine) {
+        front_end_for<true>(items, vc, out, fb);
+    } else {
+        front_end_for<false>(items, vc, out, fb);
+    }
 }
 
 // What the span loops of one triangle share.
