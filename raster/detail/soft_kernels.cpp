@@ -963,22 +963,33 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
         const int y0 = std::max(by * kB, t.j0), y1 = std::min(by * kB + kB - 1, t.j1);
         int first_x, last_x;
         if (!columns_in_rows(t, y0, y1, first_x, last_x)) continue;
-        // The edges at the start of this row of blocks, and how far they
-        // change down it.
-        std::int64_t row_base[3], tall[3];
+        // The edges at the first block's first column and row, stepped a
+        // block at a time, and how far they fall and rise down the row.
+        const int first_bx = first_x / kB;
+        std::int64_t at_xa[3], fall[3], rise[3];
         for (int k = 0; k < 3; ++k) {
-            row_base[k] = t.f[k] + t.step_y[k] * (y0 - t.j0);
-            tall[k] = t.step_y[k] * (y1 - y0);
+            at_xa[k] = t.f[k] + t.step_y[k] * (y0 - t.j0) + t.step_x[k] * (first_bx * kB - t.i0);
+            const std::int64_t tall = t.step_y[k] * (y1 - y0);
+            fall[k] = std::min<std::int64_t>(tall, 0);
+            rise[k] = std::max<std::int64_t>(tall, 0);
         }
-        for (int bx = first_x / kB; bx <= last_x / kB; ++bx) {
-            const int x0 = std::max(bx * kB, t.i0), x1 = std::min(bx * kB + kB - 1, t.i1);
-            // Depth first, which is cheaper than the edges: the pixels'
-            // plane values, each rounded the same way, are monotone along
-            // each axis, so over the block they are largest at the corner
-            // the steps point to and least at the opposite one.
-            const int high_x = t.d_dx > 0.0f ? x1 : x0, high_y = t.d_dy > 0.0f ? y1 : y0;
-            const float d_hi = plane_depth(t, high_x - t.i0, high_y - t.j0);
-            const float d_lo = plane_depth(t, x0 + x1 - high_x - t.i0, y0 + y1 - high_y - t.j0);
+        // Depth first, which is cheaper than the edges: the pixels' plane
+        // values, each rounded the same way, are monotone along each axis,
+        // so over a block they are largest at the corner the steps point to
+        // and least at the opposite one. Their row parts are this row's.
+        const int high_y = t.d_dy > 0.0f ? y1 : y0;
+        const float dy_hi = t.d_dy * float(high_y - t.j0);
+        const float dy_lo = t.d_dy * float(y0 + y1 - high_y - t.j0);
+        const auto next_block = [&] {
+            for (int k = 0; k < 3; ++k) at_xa[k] += t.step_x[k] * kB;
+        };
+        for (int bx = first_bx; bx <= last_x / kB; ++bx, next_block()) {
+            const int xa = bx * kB;
+            const int x0 = std::max(xa, t.i0), x1 = std::min(xa + kB - 1, t.i1);
+            const int high_x = t.d_dx > 0.0f ? x1 : x0;
+            // plane_depth's operations, in its order.
+            const float d_hi = (t.d_origin + t.d_dx * float(high_x - t.i0)) + dy_hi;
+            const float d_lo = (t.d_origin + t.d_dx * float(x0 + x1 - high_x - t.i0)) + dy_lo;
             // Pixels are the plane kept to [d_min, d_max] (for a clipped
             // piece that range is the whole polygon's, which its plane need
             // not meet), and clamping is monotone: so are the bounds (d_max
@@ -993,22 +1004,19 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
                 ++stats.hidden_blocks;
                 continue;
             }
-            // The edges at the block's corners (linear, so extreme there),
-            // and at its first column xa, where the vectors start.
+            // The edges at the block's corners (linear, so extreme there);
+            // the vectors start at its first column xa. Branch-free: which
+            // edges cross a block is hard to predict.
             bool miss = false;
             int count = 0, edges[3] = {};
-            const int xa = bx * kB;
-            std::int64_t base[3];
             for (int k = 0; k < 3; ++k) {
-                const std::int64_t at_x0 = row_base[k] + t.step_x[k] * (x0 - t.i0);
+                const std::int64_t at_x0 = at_xa[k] + t.step_x[k] * (x0 - xa);
                 const std::int64_t wide = t.step_x[k] * (x1 - x0);
-                const std::int64_t lo =
-                    at_x0 + std::min<std::int64_t>(wide, 0) + std::min<std::int64_t>(tall[k], 0);
-                const std::int64_t hi =
-                    at_x0 + std::max<std::int64_t>(wide, 0) + std::max<std::int64_t>(tall[k], 0);
-                miss = miss || hi < 0;
-                if (lo < 0) edges[count++] = k;
-                base[k] = at_x0 - t.step_x[k] * (x0 - xa);
+                const std::int64_t lo = at_x0 + std::min<std::int64_t>(wide, 0) + fall[k];
+                const std::int64_t hi = at_x0 + std::max<std::int64_t>(wide, 0) + rise[k];
+                miss |= hi < 0;
+                edges[count] = k;
+                count += lo < 0 ? 1 : 0;
             }
             if (miss) continue;
             // Every pixel's plane value (the extremes d_lo and d_hi, computed
@@ -1019,7 +1027,7 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
             // zero everywhere in it, and within 15 |step_x| < 2^27 more in
             // the block's columns to its left: 32 bits hold it.
             const std::int32_t least =
-                draw_part[count * 2 + (plain ? 1 : 0)](t, c, xa, x0, x1, y0, y1, base, edges, fb);
+                draw_part[count * 2 + (plain ? 1 : 0)](t, c, xa, x0, x1, y0, y1, at_xa, edges, fb);
             // The vectors held rows y0..y1 of the block, and all its columns
             // unless some vector of them lay wholly outside the box. Their
             // least depth, where it is no more than the coarse depth (or
