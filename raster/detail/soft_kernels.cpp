@@ -769,9 +769,9 @@ struct SpanConstants {
 // ids are read only on a tie. With kPlain the caller knows that every plane
 // value here lies in [d_min, d_max] and in (0, 1]: pixel_depth then keeps it
 // as it is.
-template <bool kPlain = false, typename Mask>
-HWY_INLINE VI write_pixels(const SpanConstants& c, Mask inside, VF plane, VI old_d,
-                           std::int32_t* depth, std::int32_t* owner) {
+template <bool kPlain, typename Mask, typename LoadIds>
+HWY_INLINE Mask depth_wins(const SpanConstants& c, Mask inside, VF plane, VI old_d, VI& d_bits,
+                           LoadIds&& load_ids) {
     const DI di;
     VF d = plane;
     auto ok = inside;
@@ -783,12 +783,20 @@ HWY_INLINE VI write_pixels(const SpanConstants& c, Mask inside, VF plane, VI old
             d = hn::Add(d, c.zero_f);
         }
     }
-    const VI d_bits = hn::BitCast(di, d);
+    d_bits = hn::BitCast(di, d);
     auto win = hn::And(ok, hn::Gt(d_bits, old_d));
     const auto tie = hn::And(ok, hn::Eq(d_bits, old_d));
-    if (!hn::AllFalse(di, tie)) {
-        win = hn::Or(win, hn::And(tie, hn::Lt(c.id, hn::LoadU(di, owner))));
-    }
+    if (!hn::AllFalse(di, tie)) win = hn::Or(win, hn::And(tie, hn::Lt(c.id, load_ids())));
+    return win;
+}
+
+template <bool kPlain = false, typename Mask>
+HWY_INLINE VI write_pixels(const SpanConstants& c, Mask inside, VF plane, VI old_d,
+                           std::int32_t* depth, std::int32_t* owner) {
+    const DI di;
+    VI d_bits;
+    const auto win =
+        depth_wins<kPlain>(c, inside, plane, old_d, d_bits, [&] { return hn::LoadU(di, owner); });
     // The depth is stored whole (lanes that lose keep what was loaded; one
     // render owns its buffer), the ids where they change.
     const VI now = hn::IfThenElse(win, d_bits, old_d);
@@ -872,12 +880,102 @@ std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int xa, in
     return hn::GetLane(hn::MinOfLanes(di, low));
 }
 
+// Vectors of kNarrowRows rows of 4 pixels, where a vector holds 8 or 16
+// lanes (AVX2, AVX-512); none elsewhere.
+#if !HWY_HAVE_SCALABLE && (HWY_MAX_BYTES == 32 || HWY_MAX_BYTES == 64)
+constexpr int kNarrowRows = HWY_MAX_BYTES / 16;
+
+// Rows j0 .. j0 + kNarrowRows - 1 at columns i0 .. i0 + 3, as one vector (a
+// row per quarter or half), and back.
+using D4 = hn::FixedTag<std::int32_t, 4>;
+HWY_INLINE VI load_rows(const std::int32_t* p, std::size_t width) {
+    const D4 d4;
+#if HWY_MAX_BYTES == 64
+    const hn::Half<DI> dh;
+    return hn::Combine(DI(),
+                       hn::Combine(dh, hn::LoadU(d4, p + 3 * width), hn::LoadU(d4, p + 2 * width)),
+                       hn::Combine(dh, hn::LoadU(d4, p + width), hn::LoadU(d4, p)));
+#else
+    return hn::Combine(DI(), hn::LoadU(d4, p + width), hn::LoadU(d4, p));
+#endif
+}
+HWY_INLINE void store_rows(VI v, std::int32_t* p, std::size_t width) {
+    const D4 d4;
+#if HWY_MAX_BYTES == 64
+    const hn::Half<DI> dh;
+    const auto lo = hn::LowerHalf(dh, v), hi = hn::UpperHalf(dh, v);
+    hn::StoreU(hn::LowerHalf(d4, lo), d4, p);
+    hn::StoreU(hn::UpperHalf(d4, lo), d4, p + width);
+    hn::StoreU(hn::LowerHalf(d4, hi), d4, p + 2 * width);
+    hn::StoreU(hn::UpperHalf(d4, hi), d4, p + 3 * width);
+#else
+    hn::StoreU(hn::LowerHalf(d4, v), d4, p);
+    hn::StoreU(hn::UpperHalf(d4, v), d4, p + width);
+#endif
+}
+
+// A box at most 4 pixels wide (tall slivers, common in area samples),
+// kNarrowRows rows per vector, lane l holding column l % 4 of row l / 4:
+// the same per-pixel operations as draw_box, on a fraction of the vectors.
+// Returns the first row left to draw (fewer than kNarrowRows remain).
+int draw_narrow(const TriangleSetup& t, const SpanConstants& c, Framebuffer& fb) {
+    const DF df;
+    const DI di;
+    const VI column = hn::And(c.iota, hn::Set(di, 3));
+    const VI row = hn::ShiftRight<2>(c.iota);
+    const auto columns = hn::Not(hn::Gt(column, hn::Set(di, t.i1 - t.i0)));
+    VI edge[3], step[3];
+    for (int k = 0; k < 3; ++k) {
+        edge[k] = hn::Add(hn::Set(di, static_cast<std::int32_t>(t.f[k])),
+                          hn::Add(hn::Mul(column, c.step_x[k]),
+                                  hn::Mul(row, hn::Set(di, std::int32_t(t.step_y[k])))));
+        step[k] = hn::Set(di, std::int32_t(t.step_y[k] * kNarrowRows));
+    }
+    const VF column_depth = hn::Add(c.d_origin, hn::Mul(c.d_dx, hn::ConvertTo(df, column)));
+    const VF d_dy = hn::Set(df, t.d_dy), rows_step = hn::Set(df, float(kNarrowRows));
+    VF row_number = hn::ConvertTo(df, row);  // j - j0, exact
+    const std::size_t width = std::size_t(fb.width);
+    int j = t.j0;
+    for (; j + kNarrowRows - 1 <= t.j1;
+         j += kNarrowRows, row_number = hn::Add(row_number, rows_step)) {
+        VI any_negative = hn::Or(hn::Or(edge[0], edge[1]), edge[2]);
+        const auto inside = hn::AndNot(hn::Lt(any_negative, c.zero), columns);
+        for (int k = 0; k < 3; ++k) edge[k] = hn::Add(edge[k], step[k]);
+        if (hn::AllFalse(di, inside)) continue;
+        const std::size_t first = std::size_t(j) * width + std::size_t(t.i0);
+        std::int32_t* depth = fb.depth_bits.data() + first;
+        std::int32_t* owner = fb.id_data() + first;
+        const VI old_d = load_rows(depth, width);
+        VI d_bits;
+        const auto win =
+            depth_wins<false>(c, inside, hn::Add(column_depth, hn::Mul(d_dy, row_number)), old_d,
+                              d_bits, [&] { return load_rows(owner, width); });
+        if (hn::AllFalse(di, win)) continue;
+        // Whole rows of 4 back (lanes that lose keep what was loaded).
+        store_rows(hn::IfThenElse(win, d_bits, old_d), depth, width);
+        store_rows(hn::IfThenElse(win, c.id, load_rows(owner, width)), owner, width);
+    }
+    return j;
+}
+#endif
+
 // A small triangle whose edge functions fit in 32 bits: its whole box.
 void rasterize_rows(const TriangleSetup& t, Framebuffer& fb) {
     const SpanConstants c(t);
     const std::int64_t f[3] = {t.f[0], t.f[1], t.f[2]};
     constexpr int kAll[3] = {0, 1, 2};
-    draw_box<false, 3, false>(t, c, t.i0, t.i0, t.i1, t.j0, t.j1, f, kAll, fb);
+    int j0 = t.j0;
+#if !HWY_HAVE_SCALABLE && (HWY_MAX_BYTES == 32 || HWY_MAX_BYTES == 64)
+    // (Its 4 columns must not run past the row: then stores of other
+    // pixels' own values could land after their rows' own.)
+    if (t.i1 - t.i0 < 4 && t.j1 - t.j0 >= kNarrowRows - 1 && t.i0 + 3 < fb.width) {
+        j0 = draw_narrow(t, c, fb);
+        if (j0 > t.j1) return;
+    }
+#endif
+    std::int64_t at_j0[3];
+    for (int k = 0; k < 3; ++k) at_j0[k] = f[k] + t.step_y[k] * (j0 - t.j0);
+    draw_box<false, 3, false>(t, c, t.i0, t.i0, t.i1, j0, t.j1, at_j0, kAll, fb);
 }
 
 std::int64_t floor_div(std::int64_t a, std::int64_t b) {  // b > 0
