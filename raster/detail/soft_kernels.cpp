@@ -1057,14 +1057,6 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
                           std::abs(t.d_dy) * float(t.j1 - t.j0)) *
                              0x1p-20f +
                          std::numeric_limits<float>::min();
-    // Per edge: its step from block to block, and its least and greatest
-    // change across a block's full width.
-    std::int64_t block_step[3], across_lo[3], across_hi[3];
-    for (int k = 0; k < 3; ++k) {
-        block_step[k] = t.step_x[k] * kB;
-        across_lo[k] = std::min<std::int64_t>(t.step_x[k] * (kB - 1), 0);
-        across_hi[k] = std::max<std::int64_t>(t.step_x[k] * (kB - 1), 0);
-    }
     for (int by = t.j0 / kB; by <= t.j1 / kB; ++by) {
         const int y0 = std::max(by * kB, t.j0), y1 = std::min(by * kB + kB - 1, t.j1);
         int first_x, last_x;
@@ -1086,15 +1078,8 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
         const int high_y = t.d_dy > 0.0f ? y1 : y0;
         const float dy_hi = t.d_dy * float(high_y - t.j0);
         const float dy_lo = t.d_dy * float(y0 + y1 - high_y - t.j0);
-        // Over a block of full width: the edge's least and greatest change
-        // from its value at the block's first corner.
-        std::int64_t full_lo[3], full_hi[3];
-        for (int k = 0; k < 3; ++k) {
-            full_lo[k] = across_lo[k] + fall[k];
-            full_hi[k] = across_hi[k] + rise[k];
-        }
         const auto next_block = [&] {
-            for (int k = 0; k < 3; ++k) at_xa[k] += block_step[k];
+            for (int k = 0; k < 3; ++k) at_xa[k] += t.step_x[k] * kB;
         };
         for (int bx = first_bx; bx <= last_x / kB; ++bx, next_block()) {
             const int xa = bx * kB;
@@ -1122,21 +1107,14 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
             // edges cross a block is hard to predict.
             bool miss = false;
             int count = 0, edges[3] = {};
-            const auto classify = [&](int k, std::int64_t lo, std::int64_t hi) {
+            for (int k = 0; k < 3; ++k) {
+                const std::int64_t at_x0 = at_xa[k] + t.step_x[k] * (x0 - xa);
+                const std::int64_t wide = t.step_x[k] * (x1 - x0);
+                const std::int64_t lo = at_x0 + std::min<std::int64_t>(wide, 0) + fall[k];
+                const std::int64_t hi = at_x0 + std::max<std::int64_t>(wide, 0) + rise[k];
                 miss |= hi < 0;
                 edges[count] = k;
                 count += lo < 0 ? 1 : 0;
-            };
-            if (x0 == xa && x1 == xa + kB - 1) {  // the box spans the block's columns
-                for (int k = 0; k < 3; ++k)
-                    classify(k, at_xa[k] + full_lo[k], at_xa[k] + full_hi[k]);
-            } else {
-                for (int k = 0; k < 3; ++k) {
-                    const std::int64_t at_x0 = at_xa[k] + t.step_x[k] * (x0 - xa);
-                    const std::int64_t wide = t.step_x[k] * (x1 - x0);
-                    classify(k, at_x0 + std::min<std::int64_t>(wide, 0) + fall[k],
-                             at_x0 + std::max<std::int64_t>(wide, 0) + rise[k]);
-                }
             }
             if (miss) continue;
             // Every pixel's plane value (the extremes d_lo and d_hi, computed
