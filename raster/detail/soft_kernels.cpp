@@ -818,9 +818,9 @@ HWY_INLINE VI write_pixels(const SpanConstants& c, Mask inside, VF plane, VI old
 // pixels the vectors held in rows y0..y1 (negative while one is empty).
 // kPlain: see write_pixels.
 template <bool kLeast, int kEdges, bool kPlain>
-std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int xa, int x0, int x1,
-                      int y0, int y1, const std::int64_t (&base)[3], const int (&edges)[3],
-                      Framebuffer& fb) {
+HWY_INLINE std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int xa, int x0,
+                                 int x1, int y0, int y1, const std::int64_t (&base)[3],
+                                 const int (&edges)[3], Framebuffer& fb) {
     const DF df;
     const DI di;
     const VF d_dy = hn::Set(df, t.d_dy), one = hn::Set(df, 1.0f);
@@ -1044,12 +1044,6 @@ float block_min_depth(const Framebuffer& fb, int bx, int by, int skip_y0, int sk
 // did not hold. None of it changes a pixel's result.
 void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats) {
     const SpanConstants c(t);
-    // By the number of edges that cross the block, and whether its plane
-    // values need no clamp.
-    static constexpr decltype(&draw_box<true, 0, false>) draw_part[8] = {
-        draw_box<true, 0, false>, draw_box<true, 0, true>,  draw_box<true, 1, false>,
-        draw_box<true, 1, true>,  draw_box<true, 2, false>, draw_box<true, 2, true>,
-        draw_box<true, 3, false>, draw_box<true, 3, true>};
     constexpr int kB = Framebuffer::kBlock;
     // Bounds on the float depth of any pixel of the box: the plane's value
     // at the corners, widened by more than the rounding of plane_depth.
@@ -1124,8 +1118,41 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
             // An edge crossing the box is within |wide| + |tall| < 2^28 of
             // zero everywhere in it, and within 15 |step_x| < 2^27 more in
             // the block's columns to its left: 32 bits hold it.
-            const std::int32_t least =
-                draw_part[count * 2 + (plain ? 1 : 0)](t, c, xa, x0, x1, y0, y1, at_xa, edges, fb);
+            // Each kind inlined here (a call per block, and its set-up, cost
+            // as much as a quarter of the block's rows).
+            const auto draw = [&](auto edges_crossing, auto plane_plain) {
+                return draw_box<true, decltype(edges_crossing)::value,
+                                decltype(plane_plain)::value>(t, c, xa, x0, x1, y0, y1, at_xa,
+                                                              edges, fb);
+            };
+            using std::integral_constant;
+            std::int32_t least;
+            switch (count * 2 + (plain ? 1 : 0)) {
+                case 0:
+                    least = draw(integral_constant<int, 0>{}, std::false_type{});
+                    break;
+                case 1:
+                    least = draw(integral_constant<int, 0>{}, std::true_type{});
+                    break;
+                case 2:
+                    least = draw(integral_constant<int, 1>{}, std::false_type{});
+                    break;
+                case 3:
+                    least = draw(integral_constant<int, 1>{}, std::true_type{});
+                    break;
+                case 4:
+                    least = draw(integral_constant<int, 2>{}, std::false_type{});
+                    break;
+                case 5:
+                    least = draw(integral_constant<int, 2>{}, std::true_type{});
+                    break;
+                case 6:
+                    least = draw(integral_constant<int, 3>{}, std::false_type{});
+                    break;
+                default:
+                    least = draw(integral_constant<int, 3>{}, std::true_type{});
+                    break;
+            }
             // The vectors held rows y0..y1 of the block, and all its columns
             // unless some vector of them lay wholly outside the box. Their
             // least depth, where it is no more than the coarse depth (or
