@@ -1120,38 +1120,23 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
             // the block's columns to its left: 32 bits hold it.
             // Each kind inlined here (a call per block, and its set-up, cost
             // as much as a quarter of the block's rows).
-            const auto draw = [&](auto edges_crossing, auto plane_plain) {
-                return draw_box<true, decltype(edges_crossing)::value,
-                                decltype(plane_plain)::value>(t, c, xa, x0, x1, y0, y1, at_xa,
-                                                              edges, fb);
+            std::int32_t least = 0;
+            const auto draw = [&](auto plane_plain) {
+                const auto kind = [&](auto edges_crossing) {
+                    constexpr int kEdges = decltype(edges_crossing)::value;
+                    if (count != kEdges) return false;
+                    least = draw_box<true, kEdges, decltype(plane_plain)::value>(
+                        t, c, xa, x0, x1, y0, y1, at_xa, edges, fb);
+                    return true;
+                };
+                using std::integral_constant;
+                (void)(kind(integral_constant<int, 0>{}) || kind(integral_constant<int, 1>{}) ||
+                       kind(integral_constant<int, 2>{}) || kind(integral_constant<int, 3>{}));
             };
-            using std::integral_constant;
-            std::int32_t least;
-            switch (count * 2 + (plain ? 1 : 0)) {
-                case 0:
-                    least = draw(integral_constant<int, 0>{}, std::false_type{});
-                    break;
-                case 1:
-                    least = draw(integral_constant<int, 0>{}, std::true_type{});
-                    break;
-                case 2:
-                    least = draw(integral_constant<int, 1>{}, std::false_type{});
-                    break;
-                case 3:
-                    least = draw(integral_constant<int, 1>{}, std::true_type{});
-                    break;
-                case 4:
-                    least = draw(integral_constant<int, 2>{}, std::false_type{});
-                    break;
-                case 5:
-                    least = draw(integral_constant<int, 2>{}, std::true_type{});
-                    break;
-                case 6:
-                    least = draw(integral_constant<int, 3>{}, std::false_type{});
-                    break;
-                default:
-                    least = draw(integral_constant<int, 3>{}, std::true_type{});
-                    break;
+            if (plain) {
+                draw(std::true_type{});
+            } else {
+                draw(std::false_type{});
             }
             // The vectors held rows y0..y1 of the block, and all its columns
             // unless some vector of them lay wholly outside the box. Their
