@@ -412,7 +412,7 @@ void front_end_for(const ItemSet& items, const ViewConstants& vc, FrontEndScratc
 
     StagedLanes staged;
 
-    // The first `count` staged lanes: their depth, the one-pixel ones drawn,
+    // The first `count_staged` staged lanes: their depth, the one-pixel ones drawn,
     // the small ones set up, then every one still live stored in the next
     // slots (in staging order, which is the set's).
     const auto finish = [&](std::size_t count_staged) {
