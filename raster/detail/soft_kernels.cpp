@@ -410,6 +410,24 @@ void front_end_for(const ItemSet& items, const ViewConstants& vc, FrontEndScratc
     }
     const bool check_finite = !(largest_clip < 1e37);
 
+    // The pixel box of snapped corners' extremes: unclamped (ci0..cj1), and
+    // kept to the viewport (i0..j1).
+    struct PixelBox {
+        VI ci0, ci1, cj0, cj1, i0, i1, j0, j1;
+    };
+    const auto pixel_box = [&](VI min_x, VI max_x, VI min_y, VI max_y) {
+        PixelBox b;
+        b.ci0 = hn::ShiftRight<kSubpixelBits>(hn::Add(min_x, round_up));
+        b.ci1 = hn::ShiftRight<kSubpixelBits>(max_x);
+        b.cj0 = hn::ShiftRight<kSubpixelBits>(hn::Add(min_y, round_up));
+        b.cj1 = hn::ShiftRight<kSubpixelBits>(max_y);
+        b.i0 = hn::Max(zero_i, b.ci0);
+        b.i1 = hn::Min(last_column, b.ci1);
+        b.j0 = hn::Max(zero_i, b.cj0);
+        b.j1 = hn::Min(last_row, b.cj1);
+        return b;
+    };
+
     StagedLanes staged;
 
     // The first `count_staged` staged lanes: their depth, the one-pixel ones drawn,
@@ -435,17 +453,13 @@ void front_end_for(const ItemSet& items, const ViewConstants& vc, FrontEndScratc
             min_y = hn::Min(min_y, snapped_y[c]);
             max_y = hn::Max(max_y, snapped_y[c]);
         }
-        const VI ci0 = hn::ShiftRight<kSubpixelBits>(hn::Add(min_x, round_up));
-        const VI ci1 = hn::ShiftRight<kSubpixelBits>(max_x);
-        const VI cj0 = hn::ShiftRight<kSubpixelBits>(hn::Add(min_y, round_up));
-        const VI cj1 = hn::ShiftRight<kSubpixelBits>(max_y);
-        const VI i0 = hn::Max(zero_i, ci0), i1 = hn::Min(last_column, ci1);
-        const VI j0 = hn::Max(zero_i, cj0), j1 = hn::Min(last_row, cj1);
+        const PixelBox box = pixel_box(min_x, max_x, min_y, max_y);
+        const VI i0 = box.i0, i1 = box.i1, j0 = box.j0, j1 = box.j1;
         const VI box_area =
             hn::Mul(hn::Add(hn::Sub(i1, i0), one_i), hn::Add(hn::Sub(j1, j0), one_i));
         // One pixel centre in the whole (unclamped) box: then every corner
         // is within 256 units of it, which draw_single_pixels relies on.
-        const auto single = hn::And(hn::Eq(ci0, ci1), hn::Eq(cj0, cj1));
+        const auto single = hn::And(hn::Eq(box.ci0, box.ci1), hn::Eq(box.cj0, box.cj1));
         auto live_i = live_lanes;
         if (fb != nullptr) {
             const auto drawn = hn::AndNot(clip_i, hn::And(live_i, single));
@@ -638,12 +652,8 @@ void front_end_for(const ItemSet& items, const ViewConstants& vc, FrontEndScratc
         }
         // Fast-route triangles whose box holds no pixel centre of the
         // viewport go no further (setup_triangle would reject them too).
-        const VI ci0 = hn::ShiftRight<kSubpixelBits>(hn::Add(min_x, round_up));
-        const VI ci1 = hn::ShiftRight<kSubpixelBits>(max_x);
-        const VI cj0 = hn::ShiftRight<kSubpixelBits>(hn::Add(min_y, round_up));
-        const VI cj1 = hn::ShiftRight<kSubpixelBits>(max_y);
-        const VI i0 = hn::Max(zero_i, ci0), i1 = hn::Min(last_column, ci1);
-        const VI j0 = hn::Max(zero_i, cj0), j1 = hn::Min(last_row, cj1);
+        const PixelBox box = pixel_box(min_x, max_x, min_y, max_y);
+        const VI i0 = box.i0, i1 = box.i1, j0 = box.j0, j1 = box.j1;
         const auto empty = hn::RebindMask(df, hn::Or(hn::Gt(i0, i1), hn::Gt(j0, j1)));
         const auto live = hn::AndNot(hn::Or(culled, hn::AndNot(clip, empty)), valid);
         // Most small triangles of a large set cover no pixel centre: the
