@@ -26,8 +26,9 @@ target_link_libraries(scene_tests PRIVATE rc5d_scene)
 
 rc5d_add_test_binary(tracer_tests
     tracer/bvh_test.cpp
+    tracer/ray_sets_test.cpp
     tracer/watertight_test.cpp)
-target_link_libraries(tracer_tests PRIVATE rc5d_tracer)
+target_link_libraries(tracer_tests PRIVATE rc5d_tracer PkgConfig::XXHASH)
 
 # The command line as a process.
 rc5d_add_test_binary(app_tests app/cli_test.cpp)

@@ -53,9 +53,13 @@ std::vector<Ray> random_rays(const scene::Scene& scene, std::size_t count, std::
     const glm::dvec3 margin = 0.1 * (hi - lo);
     std::vector<Ray> rays(count);
     for (Ray& ray : rays) {
-        ray.org = glm::vec3(rng.uniform(lo.x - margin.x, hi.x + margin.x),
-                            rng.uniform(lo.y - margin.y, hi.y + margin.y),
-                            rng.uniform(lo.z - margin.z, hi.z + margin.z));
+        // One draw per statement: the order of a call's arguments is
+        // unspecified, and the rays must not depend on the compiler. (This
+        // is the order GCC used, so its ray sets stay as they were.)
+        const double z = rng.uniform(lo.z - margin.z, hi.z + margin.z);
+        const double y = rng.uniform(lo.y - margin.y, hi.y + margin.y);
+        const double x = rng.uniform(lo.x - margin.x, hi.x + margin.x);
+        ray.org = glm::vec3(x, y, z);
         ray.dir = glm::vec3(random_direction(rng));
     }
     return rays;
