@@ -147,7 +147,7 @@ TEST(SoftFillRule, AFanAndAGridCoverEveryPixelExactlyOnce) {
     for (int trial = 0; trial < 20; ++trial) {
         // A fan of 12 triangles around an interior point, its rim far outside.
         std::vector<glm::vec3> fan = {
-            glm::vec3(float(rng.uniform(4, w - 4)), float(rng.uniform(4, h - 4)), 0.0f)};
+            glm::vec3{float(rng.uniform(4, w - 4)), float(rng.uniform(4, h - 4)), 0.0f}};
         if (trial % 2 == 0) fan[0] = glm::floor(fan[0]) + glm::vec3(0.5f, 0.5f, 0.0f);
         std::vector<scene::Triangle> fan_tris;
         for (int k = 0; k < 12; ++k) {
@@ -167,7 +167,7 @@ TEST(SoftFillRule, AFanAndAGridCoverEveryPixelExactlyOnce) {
                 glm::vec3 v(float(x) * (w + 8) / nx - 4, float(y) * (h + 8) / ny - 4, 0.0f);
                 const bool border = x == 0 || y == 0 || x == nx || y == ny;
                 if (!border) {
-                    v += glm::vec3(float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), 0.0f);
+                    v += glm::vec3{float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), 0.0f};
                     if (trial % 2 == 1) v = glm::floor(v * 4.0f) / 4.0f;  // on subpixel centres
                 }
                 grid.push_back(v);
@@ -196,7 +196,7 @@ scene::Scene ground_grid(int n, float r, TestRng& rng) {
                         0);
             if (x > 0 && y > 0 && x < n && y < n) {
                 v += 0.3f * r / float(n) *
-                     glm::vec3(float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), 0.0f);
+                     glm::vec3{float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)), 0.0f};
             }
             positions.push_back(v);
         }
@@ -297,9 +297,9 @@ TEST(SoftRenderer, TinyOddAndHugeViewportsMatchTheReference) {
         for (std::uint32_t k = 0; k < 3000; ++k) {
             for (int c = 0; c < 3; ++c) {
                 const double reach = k % 3 == 0 ? 8000.0 : (k % 3 == 1 ? 300.0 : 3.0);
-                positions.emplace_back(float(rng.uniform(-reach, w + reach)),
-                                       float(rng.uniform(-reach, h + reach)),
-                                       float(rng.uniform(-1, 1)));
+                positions.push_back(glm::vec3{float(rng.uniform(-reach, w + reach)),
+                                              float(rng.uniform(-reach, h + reach)),
+                                              float(rng.uniform(-1, 1))});
             }
             triangles.push_back({3 * k, 3 * k + 1, 3 * k + 2});
         }
@@ -352,8 +352,8 @@ std::vector<rc5d::testing::TestView> mixed_views(const scene::Scene& s, TestRng&
             vp.position =
                 glm::dvec3(s.bounds().centre()) +
                 0.3 * glm::dvec3(s.bounds().extent()) *
-                    glm::dvec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
-            vp.direction = glm::dvec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+                    glm::dvec3{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
+            vp.direction = glm::dvec3{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
             vp.up = glm::dvec3(0, 0, 1);
             if (!scene::viewpoint_problem(vp).empty()) vp.up = glm::dvec3(1, 0, 0);
             vp.fovy_degrees = rng.uniform(30, 100);
@@ -694,8 +694,8 @@ TEST(SoftRenderer, TrianglesAcrossTheNearPlaneAreClippedInEveryBatch) {
     for (int k = 0; k < 16 * 24; ++k) {
         // Eye at the origin looking down -z, near plane at z = -1.
         const float z = -1.0f + float(rng.uniform(-0.3, 0.3));
-        const glm::vec3 p(float(rng.uniform(-0.3, 0.3)) * -z, float(rng.uniform(-0.3, 0.3)) * -z,
-                          z);
+        const glm::vec3 p{float(rng.uniform(-0.3, 0.3)) * -z, float(rng.uniform(-0.3, 0.3)) * -z,
+                          z};
         const glm::vec3 b = k % 2 == 0 ? p * (-0.3f / z) : p + glm::vec3(0.08f, 0.01f, 0.05f);
         soup.add(p, b, p + glm::vec3(0.02f, 0.07f, -0.06f));
     }
@@ -742,7 +742,9 @@ TEST(SoftRenderer, BatchesBetweenPixelCentresAreSkippedWithoutChangingAPixel) {
             // than its corners do.
             const double z = rng.uniform(-0.9, 0.9);
             const auto corner = [&] {
-                return unproject(cx + rng.uniform(-0.12, 0.12), cy + rng.uniform(-0.12, 0.12), z);
+                const double x = cx + rng.uniform(-0.12, 0.12);
+                const double y = cy + rng.uniform(-0.12, 0.12);
+                return unproject(x, y, z);
             };
             for (int t = 0; t < 16; ++t) {
                 const glm::vec3 a = corner(), b = corner(), c = corner();
@@ -802,8 +804,8 @@ TEST(SoftRenderer, TrianglesAcrossTheNearPlaneAreCutPixelByPixel) {
         const double x = rng.uniform(0.0, kW), y = rng.uniform(0.0, kH);
         glm::vec3 corners[3];
         for (auto& c : corners) {
-            c = glm::vec3(float(x + rng.uniform(-4.0, 4.0)), float(y + rng.uniform(-4.0, 4.0)),
-                          float(rng.uniform(-1.8, 0.2)));
+            c = glm::vec3{float(x + rng.uniform(-4.0, 4.0)), float(y + rng.uniform(-4.0, 4.0)),
+                          float(rng.uniform(-1.8, 0.2))};
         }
         soup.add(corners[0], corners[1], corners[2]);
     }
@@ -904,9 +906,9 @@ TEST(SoftRenderer, BatchesOutsideTheViewAreSkippedWithoutChangingAPixel) {
             for (int b = 0; b < 17; ++b) {
                 for (int c = 0; c < 17; ++c) {
                     const int x = rows ? c : a, y = b, z = rows ? a : c;
-                    const glm::vec3 p(float(5 * x - 40) + float(rng.uniform(-1, 1)),
+                    const glm::vec3 p{float(5 * x - 40) + float(rng.uniform(-1, 1)),
                                       float(5 * y - 40) + float(rng.uniform(-1, 1)),
-                                      float(4 - 4 * z));
+                                      float(4 - 4 * z)};
                     soup.add(p, p + glm::vec3(1.5f, 0.2f, 0.3f), p + glm::vec3(0.1f, 1.5f, -0.3f));
                 }
             }
@@ -1005,7 +1007,7 @@ TEST(SoftRenderer, HostileTrianglesNeitherCrashNorBreakTheInvariants) {
             triangles.push_back({i, i + 1, i + 2});
         };
         auto random_point = [&](double r) {
-            return glm::dvec3(rng.uniform(-r, r), rng.uniform(-r, r), rng.uniform(-r, r));
+            return glm::dvec3{rng.uniform(-r, r), rng.uniform(-r, r), rng.uniform(-r, r)};
         };
         for (int k = 0; k < 400; ++k) {
             const glm::dvec3 c = random_point(5);

@@ -113,7 +113,7 @@ TEST(Bvh, TiesInDistanceGoToTheSmallerIdWhateverIsVisitedFirst) {
     int ties = 0;
     for (int i = 0; i < 2000; ++i) {
         Ray ray;
-        ray.org = glm::vec3(float(rng.uniform(-0.3, 0.3)), float(rng.uniform(-0.2, 0.2)), 0);
+        ray.org = glm::vec3{float(rng.uniform(-0.3, 0.3)), float(rng.uniform(-0.2, 0.2)), 0.0f};
         ray.dir = glm::vec3(0, 0, 1);
         const Hit truth = naive_closest_hit(s, ray);
         const Hit got = bvh.closest_hit(ray);
@@ -142,8 +142,8 @@ TEST(Bvh, RaysFromFarAwayAgreeWithBruteForce) {
     for (double away : {100.0, 1e4}) {
         std::vector<Ray> rays;
         for (int i = 0; i < 4000; ++i) {
-            const glm::dvec3 target =
-                glm::dvec3(3, -2, 1) + 1.2 * random_direction(rng) * rng.uniform();
+            const glm::dvec3 towards = random_direction(rng);
+            const glm::dvec3 target = glm::dvec3(3, -2, 1) + 1.2 * towards * rng.uniform();
             const glm::dvec3 org = target + away * random_direction(rng);
             Ray ray;
             ray.org = glm::vec3(org);
@@ -202,12 +202,12 @@ TEST(Bvh, RandomTriangleSoupsAtManyScales) {
         std::vector<glm::vec3> positions;
         std::vector<scene::Triangle> triangles;
         for (std::uint32_t i = 0; i < 3000; ++i) {
-            const glm::dvec3 c(rng.uniform(), rng.uniform(), rng.uniform());
+            const glm::dvec3 c{rng.uniform(), rng.uniform(), rng.uniform()};
             const double size = rng.uniform() < 0.05 ? 0.5 : 0.02;
             for (int k = 0; k < 3; ++k) {
                 positions.emplace_back(
-                    double(scale) * (c + size * glm::dvec3(rng.uniform(-1, 1), rng.uniform(-1, 1),
-                                                           rng.uniform(-1, 1))));
+                    double(scale) * (c + size * glm::dvec3{rng.uniform(-1, 1), rng.uniform(-1, 1),
+                                                           rng.uniform(-1, 1)}));
             }
             triangles.push_back({3 * i, 3 * i + 1, 3 * i + 2});
         }

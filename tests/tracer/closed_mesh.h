@@ -53,7 +53,8 @@ inline scene::Scene icosphere(int levels, glm::dvec3 centre, double radius, doub
     for (const glm::dvec3& q : p) {
         glm::dvec3 v = centre + radius * glm::normalize(q);
         if (jitter > 0.0) {
-            v += jitter * radius * rng.uniform() * tracer::random_direction(rng);
+            const double length = jitter * radius * rng.uniform();
+            v += length * tracer::random_direction(rng);
         }
         positions.emplace_back(v);
     }

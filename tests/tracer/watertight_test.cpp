@@ -82,8 +82,9 @@ TEST(Watertight, DegenerateTrianglesAreNeverHit) {
     const Bvh bvh(s);
     TestRng rng(7);
     for (int i = 0; i < 2000; ++i) {
-        const Ray ray = make_ray({float(rng.uniform(-0.5, 2.5)), float(rng.uniform(-0.5, 1.5)), -1},
-                                 {float(rng.uniform(-0.2, 0.2)), float(rng.uniform(-0.2, 0.2)), 1});
+        const glm::vec3 org{float(rng.uniform(-0.5, 2.5)), float(rng.uniform(-0.5, 1.5)), -1.0f};
+        const glm::vec3 dir{float(rng.uniform(-0.2, 0.2)), float(rng.uniform(-0.2, 0.2)), 1.0f};
+        const Ray ray = make_ray(org, dir);
         ASSERT_FALSE(naive_closest_hit(s, ray).hit());
         ASSERT_FALSE(bvh.closest_hit(ray).hit());
         ASSERT_FALSE(bvh.any_hit(ray));
@@ -112,8 +113,8 @@ TEST(Watertight, SharedEdgeAndSharedVertexAreNeverMissed) {
                 target = {0.25f, 0.25f, 0};
                 break;
         }
-        glm::vec3 org(float(rng.uniform(-3, 3)), float(rng.uniform(-3, 3)),
-                      float(rng.uniform(0.5, 5)));
+        glm::vec3 org{float(rng.uniform(-3, 3)), float(rng.uniform(-3, 3)),
+                      float(rng.uniform(0.5, 5))};
         if (i % 2) org.z = -org.z;
         const Ray ray = make_ray(org, target - org);
         const bool hit_a = shoot(ray, p0, p1, p2).hit;
@@ -151,7 +152,8 @@ void expect_no_escape(const scene::Scene& mesh, glm::dvec3 centre, double spread
     int escaped = 0;
     for (int i = 0; i < rays; ++i) {
         Ray ray;
-        ray.org = glm::vec3(centre + spread * random_direction(rng) * rng.uniform());
+        const glm::dvec3 towards = random_direction(rng);
+        ray.org = glm::vec3(centre + spread * towards * rng.uniform());
         ray.dir = glm::vec3(random_direction(rng));
         if (!naive_closest_hit(mesh, ray).hit()) ++escaped;
         ASSERT_EQ(bvh.any_hit(ray), true) << "ray " << i;
