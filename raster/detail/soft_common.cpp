@@ -145,7 +145,8 @@ void Framebuffer::reset(int w, int h) {
     blocks_x = (w + kBlock - 1) / kBlock;
     coarse.assign(std::size_t(blocks_x) * std::size_t((h + kBlock - 1) / kBlock), -1.0f);
     coarse_max = -1.0f;
-    ids.assign(pixels, kNoItem);
+    ids.resize(pixels);
+    std::memset(ids.data(), 0xFF, pixels * sizeof(std::uint32_t));
 }
 
 void rasterize_scalar(const TriangleSetup& t, Framebuffer& fb) {
