@@ -398,8 +398,10 @@ void front_end_for(const ItemSet& items, const ViewConstants& vc, FrontEndScratc
     std::size_t live_count = 0;
     // A clip coordinate is at most its matrix row's entries times the
     // largest corner coordinate (1 for the last column), in magnitude, plus
-    // rounding: when that is far below the float range, none can overflow
-    // or be NaN (the set's coordinates are finite), and the test is left out.
+    // rounding: when the set's coordinates are finite and that is far below
+    // the float range, none can overflow or be NaN, and the test is left
+    // out. (An infinite coordinate times a zero entry is NaN, which no bound
+    // catches: such a set is always tested.)
     double largest_clip = 0.0;
     for (int r = 0; r < 4; ++r) {
         double sum = std::abs(double(vc.m[r][3]));
@@ -408,7 +410,8 @@ void front_end_for(const ItemSet& items, const ViewConstants& vc, FrontEndScratc
         }
         largest_clip = std::max(largest_clip, sum);
     }
-    const bool check_finite = !(largest_clip < 1e37);
+    const bool check_finite =
+        !std::isfinite(items.max_magnitude()) || !(largest_clip < 1e37);
 
     // The pixel box of snapped corners' extremes: unclamped (ci0..cj1), and
     // kept to the viewport (i0..j1).

@@ -1074,11 +1074,16 @@ TEST(SoftRenderer, TrianglesWhoseClipCoordinatesOverflowAreDroppedAlike) {
     add({-huge, -1, -5}, {huge, -1, -5}, {0, huge, -5});
     add({-1, -1, -huge}, {1, -1, -huge}, {0, 1, -5});
     add({-2, -2, -6}, {2, -2, -6}, {0, 2, -6});
-    // Infinity times the matrix's zeros: NaN clip coordinates.
+    // Infinity times the matrix's zeros: NaN clip coordinates; here in w.
     add({INFINITY, 0, -5}, {0, 1, -5}, {1, 1, -5});
+    // Here w = +inf and x = y = NaN (the view's x and y rows have zeros
+    // where z goes): not behind the eye, so only the finiteness test drops
+    // it, which the front end must make although every row of the matrix
+    // has a zero (0 times the set's infinite magnitude is NaN, not 0).
+    add({-1, -1, -5}, {0, 0, -INFINITY}, {1, -1, -5});
     const scene::Scene s(std::move(positions), std::move(triangles), "overflow");
     const ItemSet items(s);
-    ASSERT_EQ(items.size(), 5u) << "none is degenerate";
+    ASSERT_EQ(items.size(), 6u) << "none is degenerate";
     ASSERT_EQ(items.max_magnitude(), INFINITY);
     const View view = camera_view(scene::PinholeCamera(scene::Viewpoint{}, 40, 30), 0.1, 100.0);
     const ItemBuffer out = render_like_reference(items, view, "overflow").out;
@@ -1086,7 +1091,7 @@ TEST(SoftRenderer, TrianglesWhoseClipCoordinatesOverflowAreDroppedAlike) {
     for (const std::uint32_t id : out.ids) ++seen[id];
     EXPECT_GT(seen[0], 0);
     EXPECT_GT(seen[3], 0);
-    EXPECT_EQ(seen.count(1) + seen.count(2) + seen.count(4), 0u);
+    EXPECT_EQ(seen.count(1) + seen.count(2) + seen.count(4) + seen.count(5), 0u);
 }
 
 TEST(SoftRenderer, OneRendererPerThreadGivesTheSamePicturesInParallel) {
