@@ -1201,7 +1201,8 @@ bool hidden_by_depth(const Framebuffer& fb, int i0, int i1, int j0, int j1, floa
     if (!(nearest >= 0.0f)) return false;
     const DI di;
     const int lanes = static_cast<int>(hn::Lanes(di));
-    const VI bound = hn::Set(di, std::bit_cast<std::int32_t>(nearest));
+    // (-0, whose bits are negative, as the +0 a pixel's depth -0 becomes.)
+    const VI bound = hn::Set(di, std::bit_cast<std::int32_t>(nearest + 0.0f));
     const VI beyond = hn::Set(di, std::numeric_limits<std::int32_t>::max());
     for (int j = j0; j <= j1; ++j) {
         const std::int32_t* row = fb.depth_bits.data() + std::size_t(j) * std::size_t(fb.width);
