@@ -57,8 +57,10 @@ public:
     void render(const ItemSet& items, const View& view, ItemBuffer& out) override;
     [[nodiscard]] const SoftStats& last_stats() const;
 
-    // The instruction sets compiled in that this CPU runs (best first), and
-    // a way to pin one for tests and benchmarks (0 unpins). Process-wide.
+    // The instruction sets compiled in that this CPU runs (best first; only
+    // the pinned one while one is), and a way to pin one for tests and
+    // benchmarks (0 unpins). Process-wide: it sets Highway's global target
+    // mask, so pin only while no render runs.
     struct Target {
         std::int64_t bits;
         std::string name;

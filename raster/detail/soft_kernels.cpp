@@ -643,8 +643,15 @@ void front_end_for(const ItemSet& items, const ViewConstants& vc, FrontEndScratc
             const VF wy = hn::Add(hn::Mul(hn::Neg(ny), half_h), half_h);
             const VF sx = hn::Mul(hn::Sub(wx, half), scale);
             const VF sy = hn::Mul(hn::Sub(wy, half), scale);
-            const VF rx = hn::Sub(hn::Add(sx, magic), magic);
-            const VF ry = hn::Sub(hn::Add(sy, magic), magic);
+            VF rx = hn::Sub(hn::Add(sx, magic), magic);
+            VF ry = hn::Sub(hn::Add(sy, magic), magic);
+#if HWY_TARGET == HWY_SCALAR || HWY_TARGET == HWY_EMU128
+            // These targets convert with a C++ cast, which is undefined for
+            // NaN (a corner in the eye's plane, whose lane is never live):
+            // 0 in its place. (The x86 instructions define it.)
+            rx = hn::IfThenElseZero(hn::Eq(rx, rx), rx);
+            ry = hn::IfThenElseZero(hn::Eq(ry, ry), ry);
+#endif
             const VI ix = hn::ConvertTo(di, rx), iy = hn::ConvertTo(di, ry);
             min_x = hn::Min(min_x, ix);
             max_x = hn::Max(max_x, ix);
