@@ -410,8 +410,7 @@ void front_end_for(const ItemSet& items, const ViewConstants& vc, FrontEndScratc
         }
         largest_clip = std::max(largest_clip, sum);
     }
-    const bool check_finite =
-        !std::isfinite(items.max_magnitude()) || !(largest_clip < 1e37);
+    const bool check_finite = !std::isfinite(items.max_magnitude()) || !(largest_clip < 1e37);
 
     // The pixel box of snapped corners' extremes: unclamped (ci0..cj1), and
     // kept to the viewport (i0..j1).

@@ -1101,18 +1101,18 @@ TEST(SoftRenderer, ATriangleAtReversedDepthMinusZeroIsDrawnAtZero) {
     // bits are negative. pixel_depth draws such a triangle at +0 over
     // empty pixels; the SIMD path's tests before drawing must not take -0
     // for a depth that every pixel, even an empty one, already beats.
-    std::vector<glm::vec3> positions = {{-0.6f, -0.6f, -1.0f}, {-0.1f, -0.6f, -1.0f},
-                                        {-0.1f, -0.1f, -1.0f}};
+    std::vector<glm::vec3> positions = {
+        {-0.6f, -0.6f, -1.0f}, {-0.1f, -0.6f, -1.0f}, {-0.1f, -0.1f, -1.0f}};
     const scene::Scene s(std::move(positions), {{0, 1, 2}}, "far plane");
     const ItemSet items(s);
     View view;
     view.width = view.height = 32;
     // glm is column-major: world_to_clip[column][row].
     view.world_to_clip = glm::dmat4(0.0);
-    view.world_to_clip[0][0] = 1.0;    // x
-    view.world_to_clip[1][1] = 1.0;    // y
-    view.world_to_clip[2][2] = -1.0;   // z = -z_world
-    view.world_to_clip[2][3] = -1.0;   // w = -z_world
+    view.world_to_clip[0][0] = 1.0;   // x
+    view.world_to_clip[1][1] = 1.0;   // y
+    view.world_to_clip[2][2] = -1.0;  // z = -z_world
+    view.world_to_clip[2][3] = -1.0;  // w = -z_world
     view.world_to_clip[3][3] = -0.0;
     const ItemBuffer out = render_like_reference(items, view, "far plane").out;
     int covered = 0;
