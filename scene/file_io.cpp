@@ -26,20 +26,27 @@ std::string read_file(const fs::path& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw_bad_input(name, std::string("cannot open: ") + std::strerror(errno));
     std::string bytes;
-    in.seekg(0, std::ios::end);
-    const std::streamoff size = in.tellg();
+    // Only a regular file is sized and read at once: a pipe cannot seek.
+    std::streamoff size = -1;
+    if (fs::is_regular_file(status)) {
+        in.seekg(0, std::ios::end);
+        size = in.tellg();
+        in.seekg(0, std::ios::beg);
+    }
     if (size > 0) {
         bytes.resize(static_cast<std::size_t>(size));
-        in.seekg(0, std::ios::beg);
         in.read(bytes.data(), size);
         if (in.gcount() != size) throw_bad_input(name, "the file changed size while being read");
     } else {
-        // Not seekable (a pipe or a special file): read it in pieces.
-        in.clear();
-        in.seekg(0, std::ios::beg);
+        // A pipe, a device, or a file that does not know its size (/proc):
+        // in pieces. Reading stops at a NUL byte, which no text has, so that
+        // /dev/zero or /dev/urandom end in the text check's "binary data"
+        // error, not in an endless read.
         char buffer[1 << 16];
         while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
-            bytes.append(buffer, static_cast<std::size_t>(in.gcount()));
+            const auto got = static_cast<std::size_t>(in.gcount());
+            bytes.append(buffer, got);
+            if (std::memchr(buffer, 0, got) != nullptr) break;
         }
     }
     if (in.bad()) throw_bad_input(name, "read error");

@@ -167,7 +167,8 @@ private:
         }
         if (*index == 0) fail("vertex index 0 is invalid: OBJ indices start at 1");
         if (*index < 0) {
-            if (static_cast<std::uint64_t>(-*index) > outline_.vertices) {
+            // (Negated in unsigned arithmetic: -INT64_MIN overflows.)
+            if (std::uint64_t{0} - static_cast<std::uint64_t>(*index) > outline_.vertices) {
                 fail("relative vertex index " + std::to_string(*index) +
                      " reaches before the first vertex (" + std::to_string(outline_.vertices) +
                      " defined so far)");

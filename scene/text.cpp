@@ -112,18 +112,65 @@ std::size_t split_tokens(std::string_view line, std::vector<std::string_view>& t
     return std::string_view::npos;
 }
 
+namespace {
+
+// A leading '+' is allowed (from_chars takes none), but not "+-1" or "++1".
+bool drop_plus(std::string_view& token) {
+    if (token.empty() || token.front() != '+') return true;
+    token.remove_prefix(1);
+    return token.empty() || (token.front() != '+' && token.front() != '-');
+}
+
+bool is_digit(char c) { return c >= '0' && c <= '9'; }
+
+// Whether a decimal number too large or too small for a double (as
+// from_chars parsed it) is too small: its first significant digit stands
+// at a negative power of ten. ("0.000...1" without an exponent is tiny,
+// "0.001e400" huge.)
+bool is_tiny(std::string_view token) {
+    std::size_t i = token.front() == '-' ? 1 : 0;
+    std::int64_t integer_digits = 0, leading_zeros = 0;
+    bool significant = false;
+    for (; i < token.size() && is_digit(token[i]); ++i) {
+        significant = significant || token[i] != '0';
+        if (significant) ++integer_digits;
+    }
+    if (i < token.size() && token[i] == '.') {
+        for (++i; i < token.size() && is_digit(token[i]); ++i) {
+            if (significant) continue;
+            if (token[i] == '0') {
+                ++leading_zeros;
+            } else {
+                significant = true;
+            }
+        }
+    }
+    std::int64_t exponent = 0;
+    if (i < token.size() && (token[i] == 'e' || token[i] == 'E')) {
+        ++i;
+        const bool negative = i < token.size() && token[i] == '-';
+        if (i < token.size() && (token[i] == '-' || token[i] == '+')) ++i;
+        for (; i < token.size() && is_digit(token[i]); ++i) {
+            exponent = std::min<std::int64_t>(exponent * 10 + (token[i] - '0'), 1'000'000'000);
+        }
+        if (negative) exponent = -exponent;
+    }
+    // The value is 0.d1 d2 ... times 10^(position + exponent).
+    const std::int64_t position = integer_digits > 0 ? integer_digits : -leading_zeros;
+    return position + exponent <= 0;
+}
+
+}  // namespace
+
 std::optional<double> parse_double(std::string_view token) {
-    if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+    if (!drop_plus(token)) return std::nullopt;
     double value = 0.0;
     const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
     if (end != token.data() + token.size() || token.empty()) return std::nullopt;
     if (error == std::errc::result_out_of_range) {
         // Overflow is infinite, underflow is zero: callers reject the former.
         const bool negative = token.front() == '-';
-        const std::size_t e = token.find_first_of("eE");
-        const bool tiny =
-            e != std::string_view::npos && e + 1 < token.size() && token[e + 1] == '-';
-        if (tiny) return negative ? -0.0 : 0.0;
+        if (is_tiny(token)) return negative ? -0.0 : 0.0;
         return negative ? -HUGE_VAL : HUGE_VAL;
     }
     if (error != std::errc()) return std::nullopt;
@@ -131,7 +178,7 @@ std::optional<double> parse_double(std::string_view token) {
 }
 
 std::optional<std::int64_t> parse_int(std::string_view token) {
-    if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+    if (!drop_plus(token)) return std::nullopt;
     std::int64_t value = 0;
     const auto [end, error] = std::from_chars(token.data(), token.data() + token.size(), value);
     if (error != std::errc() || end != token.data() + token.size() || token.empty())

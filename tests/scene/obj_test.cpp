@@ -10,7 +10,9 @@
 #include <fstream>
 #include <optional>
 #include <string>
+#include <thread>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "scene/error.h"
@@ -208,6 +210,25 @@ TEST(ObjErrors, UnreadableFile) {
         ::testing::ExitedWithCode(0), "");
 }
 
+TEST(ObjLoad, FromAPipe) {
+    // A pipe cannot seek: it is read in pieces (it once read as empty).
+    rc5d::testing::TempDir dir;
+    const auto path = dir / "scene.pipe";
+    ASSERT_EQ(::mkfifo(path.c_str(), 0600), 0);
+    std::thread writer([&] { std::ofstream(path, std::ios::binary) << kSquare << "f 1 2 3\n"; });
+    const Scene s = load_obj(path);
+    writer.join();
+    EXPECT_EQ(s.triangle_count(), 1u);
+}
+
+TEST(ObjErrors, EndlessDevicesEndInAnError) {
+    // Read in pieces, which stop at the first NUL byte: never an endless read.
+    for (const char* device : {"/dev/zero", "/dev/urandom"}) {
+        if (!std::filesystem::exists(device)) continue;
+        expect_error([&] { (void)load_obj(device); }, ErrorKind::kBadInput, {device});
+    }
+}
+
 TEST(ObjErrors, EmptyFile) { expect_bad("", {"test.obj", "empty"}); }
 
 TEST(ObjErrors, Utf16WithAndWithoutByteOrderMark) {
@@ -271,6 +292,25 @@ TEST(ObjErrors, UnparseableNumbers) {
     expect_bad(kSquare + "f 1 2 3/1/1/1\n", {"test.obj:5:", "more than 3 parts"});
 }
 
+TEST(ObjErrors, ASignAfterThePlusIsNotANumber) {
+    // from_chars takes no '+', so one is dropped first; "+-1" must not
+    // then read as -1 (tinyobjloader reads it as 0).
+    expect_bad("v 0 0 0\nv +-1 0 0\n", {"test.obj:2:", "'+-1' is not a number"});
+    expect_bad("v 0 0 ++1\n", {"test.obj:1:", "'++1'"});
+    expect_bad(kSquare + "f 1 2 +-1\n", {"test.obj:5:", "'+-1'"});
+    EXPECT_EQ(parse("v +1 +0.5 -2\nv 1 0 0\nv 0 1 0\nf +1 2 +3\n").positions()[0],
+              glm::vec3(1.0f, 0.5f, -2.0f));
+}
+
+TEST(ObjLoad, NumbersTooSmallForADoubleAreZeroWithOrWithoutAnExponent) {
+    const std::string tiny = "0." + std::string(400, '0') + "1";
+    const Scene s = parse("v " + tiny + " -" + tiny + " 1e-400\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    EXPECT_EQ(s.positions()[0], glm::vec3(0.0f));
+    // And large ones written with leading zeros are still too large.
+    expect_bad("v 0.001e400 0 0\n", {"test.obj:1:", "not a finite"});
+    expect_bad("v 0 1" + std::string(400, '0') + " 0\n", {"test.obj:1:", "not a finite"});
+}
+
 TEST(ObjErrors, WrongNumberOfFields) {
     expect_bad("v 0 0\n", {"test.obj:1:", "3 coordinates", "has 2"});
     expect_bad("v 0 0 0 0 0 0 0 0\n", {"test.obj:1:", "at most 7"});
@@ -286,6 +326,8 @@ TEST(ObjErrors, OutOfRangeIndices) {
                {"test.obj:6:", "index 5 is out of range", "defines 4 vertices"});
     expect_bad(kSquare + "f -1 -2 -5\n", {"test.obj:5:", "-5", "before the first vertex"});
     expect_bad(kSquare + "f 1 2 99999999999999999999\n", {"test.obj:5:"});
+    // The most negative int64 (its negation overflows).
+    expect_bad(kSquare + "f 1 2 -9223372036854775808\n", {"test.obj:5:", "before the first"});
 }
 
 TEST(ObjErrors, TruncatedInsideALine) {
