@@ -13,8 +13,8 @@ PinholeCamera::PinholeCamera(const Viewpoint& view, int width, int height)
     : width_(width), height_(height), eye_(view.position) {
     RC5D_CHECK(width >= 1 && height >= 1);
     RC5D_CHECK(viewpoint_problem(view).empty());
-    forward_ = glm::normalize(view.direction);
-    right_ = glm::normalize(glm::cross(forward_, view.up));
+    forward_ = unit_vector(view.direction);
+    right_ = unit_vector(glm::cross(forward_, view.up));
     up_ = glm::cross(right_, forward_);
     half_height_ = std::tan(view.fovy_degrees * std::numbers::pi / 360.0);
     half_width_ = half_height_ * double(width) / double(height);

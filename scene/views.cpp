@@ -1,7 +1,9 @@
 #include "scene/views.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <limits>
 
 #include <glm/geometric.hpp>
 
@@ -18,20 +20,32 @@ bool finite(const glm::dvec3& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 
+double largest_component(const glm::dvec3& v) {
+    return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+}
+
 }  // namespace
+
+glm::dvec3 unit_vector(const glm::dvec3& v) {
+    const double largest = largest_component(v);
+    if (!(largest > 0.0)) return glm::dvec3(0.0);
+    if (largest > 1e100 || largest < 1e-100) return glm::normalize(v / largest);
+    return glm::normalize(v);
+}
 
 std::string viewpoint_problem(const Viewpoint& view) {
     if (!finite(view.position)) return "the position is not finite";
     if (!finite(view.direction)) return "the view direction is not finite";
     if (!finite(view.up)) return "the up vector is not finite";
     if (!std::isfinite(view.fovy_degrees)) return "the field of view is not finite";
-    const double dir_length = glm::length(view.direction);
-    const double up_length = glm::length(view.up);
-    if (!(dir_length > 0.0)) return "the view direction has zero length";
-    if (!(up_length > 0.0)) return "the up vector has zero length";
+    if (!(largest_component(view.position) <= double(std::numeric_limits<float>::max()))) {
+        return "the position lies beyond the float range of the rays";
+    }
+    if (!(largest_component(view.direction) > 0.0)) return "the view direction has zero length";
+    if (!(largest_component(view.up) > 0.0)) return "the up vector has zero length";
     // The sine of the angle between them; below 1e-6 the camera's
     // orientation around the view direction is lost in rounding.
-    const double sine = glm::length(glm::cross(view.direction / dir_length, view.up / up_length));
+    const double sine = glm::length(glm::cross(unit_vector(view.direction), unit_vector(view.up)));
     if (!(sine > 1e-6)) return "the up vector is parallel to the view direction";
     if (!(view.fovy_degrees > 0.0 && view.fovy_degrees < 180.0)) {
         return "the field of view must be between 0 and 180 degrees, not " +

@@ -21,9 +21,16 @@ struct Viewpoint {
 };
 
 // Checks a viewpoint made by hand (command-line options): non-finite
-// numbers, zero-length or parallel direction and up, fovy outside (0, 180).
+// numbers, a position beyond the float range (rays are single precision),
+// zero-length or parallel direction and up, fovy outside (0, 180).
 // Returns the problem, or an empty string when it is fine.
 [[nodiscard]] std::string viewpoint_problem(const Viewpoint& view);
+
+// v / |v|. Far from unit length (beyond 1e100 or below 1e-100) it is
+// scaled by its largest component first, so that the squares neither
+// overflow nor underflow (1e200 and 1e-170 long vectors have a direction
+// too); other vectors give glm::normalize's bits. Zero stays zero.
+[[nodiscard]] glm::dvec3 unit_vector(const glm::dvec3& v);
 
 // Throws kBadInput naming the file and the line for: a wrong number of
 // fields, something that is not a number, non-finite numbers, the problems

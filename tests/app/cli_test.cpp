@@ -143,6 +143,11 @@ TEST_F(Cli, BadUsageIsOneLineAndExitCodeTwo) {
     expect_failure(run({"render", scene_, "--views", views_, "--eye", "1,2,3", "--dir", "1,0,0",
                         "--up", "0,0,1", "-o", dir_ / "a.png"}),
                    2, {"either --views"});
+    // An eye so far away that the rasteriser's depth range overflowed (an
+    // internal check aborted); rays are floats, so it is out of range.
+    expect_failure(run({"render", scene_, "--accel", "raster", "--eye", "1.79e308,0,0", "--dir",
+                        "-1,0,0", "--up", "0,0,1", "-o", dir_ / "a.png"}),
+                   2, {"--eye", "beyond the float range"});
     expect_failure(run({"gen", "rooms", "--rooms", "0x3", "-o", dir_ / "x.obj"}), 2, {"--rooms"});
     expect_failure(run({"gen", "rooms", "--detail", "99", "-o", dir_ / "x.obj"}), 2, {"--detail"});
     expect_failure(run({"gen", "rooms", "-o", dir_ / "x.txt"}), 2, {".obj"});

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 
+#include "scene/camera.h"
 #include "scene/views.h"
 #include "test_support.h"
 
@@ -62,6 +63,23 @@ TEST(ViewsErrors, ZeroOrParallelVectors) {
     expect_bad("0 0 0 0 0 -1 0 0 0 60\n", {"test.views:1:", "up vector has zero length"});
     expect_bad("0 0 0 0 0 -1 0 0 2 60\n", {"test.views:1:", "parallel"});
     expect_bad("0 0 0 0 1 0 0 -3 0 60\n", {"parallel"});
+}
+
+TEST(Views, VectorsFarFromUnitLengthStillHaveADirection) {
+    // Their squares overflow or underflow a double.
+    for (const char* text : {"0 0 0 0 0 -1e200 0 1 0 60\n", "0 0 0 0 0 -1e-170 0 1e-170 0 60\n",
+                             "0 0 0 0 0 -1 0 1e300 0 60\n"}) {
+        const auto views = parse(text);
+        ASSERT_EQ(views.size(), 1u) << text;
+        const PinholeCamera camera(views[0], 4, 4);
+        EXPECT_EQ(camera.forward(), glm::dvec3(0, 0, -1)) << text;
+    }
+}
+
+TEST(ViewsErrors, PositionBeyondTheFloatRangeOfRays) {
+    expect_bad("1e39 0 0 -1 0 0 0 0 1 60\n", {"test.views:1:", "beyond the float range"});
+    expect_bad("0 0 -1.79e308 0 0 1 0 1 0 60\n", {"beyond the float range"});
+    EXPECT_EQ(parse("3e38 0 0 -1 0 0 0 0 1 60\n").size(), 1u);
 }
 
 TEST(ViewsErrors, FieldOfViewOutOfRange) {
