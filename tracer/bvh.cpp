@@ -112,8 +112,11 @@ private:
         std::array<std::uint32_t, kMaxBins> right_count;
         for (int axis = 0; axis < 3; ++axis) {
             const float scale = float(bins) / extent[axis];
-            // A zero or denormal extent (all centroids in one plane) has no cut.
-            if (!(extent[axis] > 0.0f) || !std::isfinite(scale)) continue;
+            // A zero or denormal extent (all centroids in one plane) has no
+            // cut, nor has an infinite one (a NaN or infinite centroid).
+            if (!(extent[axis] > 0.0f) || !std::isfinite(extent[axis]) || !std::isfinite(scale)) {
+                continue;
+            }
             std::fill(bin.begin(), bin.begin() + bins, Bin{});
             for (std::uint32_t i = begin; i < end; ++i) {
                 const int b = bin_index(prims_[i].centroid[axis], centroids.lo[axis], scale);
@@ -174,17 +177,26 @@ private:
         if (end - begin <= static_cast<std::uint32_t>(config_.max_leaf_size)) return begin;
         const int axis = centroids.largest_axis();
         const std::uint32_t mid = begin + (end - begin) / 2;
+        // A NaN centroid (a scene built with NaN corners) counts as +inf, so
+        // that the order stays a strict weak one.
+        const auto key = [axis](const PrimRef& p) {
+            const float c = p.centroid[axis];
+            return std::isnan(c) ? std::numeric_limits<float>::infinity() : c;
+        };
         std::nth_element(prims_.begin() + begin, prims_.begin() + mid, prims_.begin() + end,
-                         [axis](const PrimRef& a, const PrimRef& b) {
-                             return a.centroid[axis] < b.centroid[axis] ||
-                                    (a.centroid[axis] == b.centroid[axis] && a.id < b.id);
+                         [&key](const PrimRef& a, const PrimRef& b) {
+                             return key(a) < key(b) || (key(a) == key(b) && a.id < b.id);
                          });
         return mid;
     }
 
+    // Clamped in float, before the cast, which NaN or a value past the int
+    // range would make undefined; the same bins as clamping after it.
     int bin_index(float value, float lo, float scale) const {
-        const int b = static_cast<int>((value - lo) * scale);
-        return std::clamp(b, 0, config_.bins - 1);
+        const float t = (value - lo) * scale;
+        if (!(t > 0.0f)) return 0;
+        if (!(t < float(config_.bins - 1))) return config_.bins - 1;
+        return static_cast<int>(t);
     }
 
     std::vector<PrimRef>& prims_;

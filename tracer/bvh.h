@@ -10,6 +10,15 @@
 // slab test (conservative after Ize 2013, "Robust BVH Ray Traversal"), and
 // by as much again of how far a ray's origin lies beyond that, for rays
 // from far away.
+//
+// One exception, known and not yet handled: a ray in (or within rounding of)
+// a triangle's plane. Its edge functions are rounding noise, which may all
+// take one sign, and the watertight test then reports a t whose point may
+// lie outside the triangle's padded box: the naive loop reports that hit,
+// the BVH may skip it (a review found such rays; 2 x 10^5 ordinary random
+// rays gave none). Refusing the hits whose det is within its rounding error
+// of 0, in the triangle test, fixes it, but a first try measured 6% to 10%
+// fewer BVH rays per second (noisy timings; not settled).
 #pragma once
 
 #include <cstdint>

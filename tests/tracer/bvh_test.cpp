@@ -218,6 +218,35 @@ TEST(Bvh, RandomTriangleSoupsAtManyScales) {
     }
 }
 
+TEST(Bvh, CoordinatesNearTheFloatLimitBuildAndAgreeWithBruteForce) {
+    // Boxes at 3e38 have an infinite centre sum and centroid extent, which
+    // once put NaN through a float-to-int cast in the binning (undefined);
+    // rays from the ordinary part must still find what brute force finds.
+    std::vector<glm::vec3> positions;
+    std::vector<scene::Triangle> triangles;
+    TestRng rng(29);
+    for (std::uint32_t i = 0; i < 200; ++i) {
+        const bool huge = i % 4 == 0;
+        const glm::vec3 c = huge ? glm::vec3{3e38f, float(i), 0.0f}
+                                 : glm::vec3{float(rng.uniform(-1, 1)), float(rng.uniform(-1, 1)),
+                                             float(rng.uniform(-1, 1))};
+        positions.insert(positions.end(),
+                         {c, c + glm::vec3(0.1f, 0.0f, 0.0f), c + glm::vec3(0.0f, 0.1f, 0.05f)});
+        triangles.push_back({3 * i, 3 * i + 1, 3 * i + 2});
+    }
+    const scene::Scene soup(std::move(positions), std::move(triangles), "near the limit");
+    const Bvh bvh(soup);
+    std::vector<Ray> rays;
+    for (int i = 0; i < 3000; ++i) {
+        Ray ray;
+        ray.org = glm::vec3{float(rng.uniform(-1.5, 1.5)), float(rng.uniform(-1.5, 1.5)), -3.0f};
+        ray.dir = glm::normalize(
+            glm::vec3{float(rng.uniform(-0.3, 0.3)), float(rng.uniform(-0.3, 0.3)), 1.0f});
+        rays.push_back(ray);
+    }
+    expect_same_as_brute_force(soup, bvh, rays, "near the float limit");
+}
+
 TEST(Bvh, TheSameTreeForAnyThreadCount) {
     const scene::Scene mesh = rc5d::testing::icosphere(6, {0, 0, 0}, 1.0, 0.3, 4);
     ASSERT_GT(mesh.triangle_count(), 80000u);  // above the parallel grain
