@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -29,6 +30,28 @@ glm::dvec3 parse_vec3(std::string_view text, std::string_view option) {
         start = comma + 1;
     }
     return {v[0], v[1], v[2]};
+}
+
+CLI::Validator decimal_in(std::uint64_t lo, std::uint64_t hi) {
+    const std::string range = std::to_string(lo) + ".." + std::to_string(hi);
+    return CLI::Validator(
+        [lo, hi, range](std::string& text) -> std::string {
+            std::string_view digits = text;
+            if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+            std::uint64_t value = 0;
+            const auto [end, error] =
+                std::from_chars(digits.data(), digits.data() + digits.size(), value);
+            if (digits.empty() || error == std::errc::invalid_argument ||
+                end != digits.data() + digits.size()) {
+                return "expected a whole number in decimal, not " + text::quote(text);
+            }
+            if (error == std::errc::result_out_of_range || value < lo || value > hi) {
+                return "must be in " + range + ", not " + text::quote(text);
+            }
+            text = std::to_string(value);
+            return {};
+        },
+        "");
 }
 
 std::pair<int, int> parse_size(std::string_view text, std::string_view option, int max) {

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -17,6 +18,11 @@ namespace rc5d::app {
 
 // "x,y,z" as three finite numbers; throws kBadInput naming `option`.
 [[nodiscard]] glm::dvec3 parse_vec3(std::string_view text, std::string_view option);
+// A CLI11 transform for an integer option: decimal digits (a leading '+'
+// allowed), within [lo, hi], rewritten without leading zeros. CLI11 alone
+// reads "010" as octal 8 and "0x8" as hex, and wraps "-1" to 2^64 - 1 for
+// an unsigned option, silently.
+[[nodiscard]] CLI::Validator decimal_in(std::uint64_t lo, std::uint64_t hi);
 // "WxH" with 1 <= W, H <= `max`; throws kBadInput naming `option`.
 [[nodiscard]] std::pair<int, int> parse_size(std::string_view text, std::string_view option,
                                              int max = 16384);

@@ -1,6 +1,7 @@
 // rc5d-cpu gen rooms: the project's own test scene, with its views.
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 
 #include "app/cli.h"
@@ -33,6 +34,7 @@ int run_gen_rooms(const GenOptions& o) {
     std::filesystem::path views_path = obj_path;
     views_path.replace_extension(".views");
     check_output_path(obj_path);
+    check_output_path(views_path);
 
     scene::RoomsConfig config;
     config.rooms_x = nx;
@@ -72,10 +74,12 @@ Subcommand add_gen_command(CLI::App& app) {
     rooms->add_option("--rooms", options->rooms, "Rooms along X and Y, NxM (1..64 each)")
         ->capture_default_str();
     rooms->add_option("--seed", options->seed, "Seed of doorways, furniture and views")
+        ->transform(decimal_in(0, std::numeric_limits<std::uint64_t>::max()))
         ->capture_default_str();
     rooms
         ->add_option("--detail", options->detail,
                      "Tessellation of curved objects, 1 (coarse) .. 8 (fine)")
+        ->transform(decimal_in(0, std::numeric_limits<int>::max()))
         ->capture_default_str();
     rooms
         ->add_option("-o,--output", options->output,

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <optional>
 
@@ -112,6 +113,23 @@ int run_render(const RenderOptions& o, CLI::App& command) {
     const scene::Viewpoint view = choose_viewpoint(o, command);
     check_output_path(o.output);
     if (!o.ids_out.empty()) check_output_path(o.ids_out);
+    // An output over an input, or both outputs on one file, loses data.
+    const auto same_file = [](const std::string& a, const std::string& b) {
+        if (a.empty() || b.empty()) return false;
+        std::error_code ea, eb;
+        const auto ca = std::filesystem::weakly_canonical(a, ea);
+        const auto cb = std::filesystem::weakly_canonical(b, eb);
+        return !ea && !eb && ca == cb;
+    };
+    for (const auto& [option, path] : {std::pair{"-o", o.output}, {"--ids-out", o.ids_out}}) {
+        if (same_file(path, o.scene))
+            throw_bad_input(option, "would overwrite the scene " + o.scene);
+        if (same_file(path, o.views))
+            throw_bad_input(option, "would overwrite the views " + o.views);
+    }
+    if (same_file(o.output, o.ids_out)) {
+        throw_bad_input("--ids-out", "is the same file as -o: " + o.output);
+    }
 
     const auto load_start = std::chrono::steady_clock::now();
     const scene::Scene scene = scene::load_obj(o.scene);
@@ -228,6 +246,7 @@ Subcommand add_render_command(CLI::App& app) {
         ->capture_default_str();
     c->add_option("--views", options->views, "Views file (px py pz dx dy dz ux uy uz fovy a line)");
     c->add_option("--view", options->view_index, "Which view of the file, from 0")
+        ->transform(decimal_in(0, std::numeric_limits<int>::max()))
         ->capture_default_str();
     c->add_option("--eye", options->eye, "Eye position x,y,z (instead of --views)");
     c->add_option("--dir", options->dir, "View direction x,y,z");
@@ -245,8 +264,8 @@ Subcommand add_render_command(CLI::App& app) {
                   "Also write the item image: W*H little-endian uint32, rows top to bottom, "
                   "0xFFFFFFFF where the ray missed");
     c->add_flag("--info", options->info, "Print the scene (with its hash), the BVH and timings");
-    c->add_option("--threads", options->threads, "Worker threads (default: all cores)")
-        ->check(CLI::Range(1, 1024));
+    c->add_option("--threads", options->threads, "Worker threads, 1..1024 (default: all cores)")
+        ->transform(decimal_in(1, 1024));
     return {c, [options, c] { return run_render(*options, *c); }};
 }
 

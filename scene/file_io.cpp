@@ -55,6 +55,7 @@ std::string read_file(const fs::path& path) {
 
 void check_output_path(const fs::path& path) {
     const std::string name = path.string();
+    if (name.empty()) throw_bad_input("''", "an empty output file name");
     std::error_code ec;
     if (fs::is_directory(path, ec)) throw_bad_input(name, "is a directory, not a file name");
     const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
@@ -68,12 +69,14 @@ void check_output_path(const fs::path& path) {
 
 namespace {
 
-// A name that no other writer in this or another process picks.
+// A name that no other writer in this or another process picks, in the
+// same folder (so that the rename is atomic) and short (a name of its own,
+// not the file's plus a suffix, which a file name near the length limit
+// would push past it).
 fs::path temporary_name(const fs::path& path) {
     static std::atomic<unsigned> counter{0};
-    fs::path tmp = path;
-    tmp += ".tmp." + std::to_string(::getpid()) + "." + std::to_string(counter++);
-    return tmp;
+    return path.parent_path() /
+           (".rc5d-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ".tmp");
 }
 
 [[noreturn]] void fail_write(const fs::path& path, const fs::path& tmp, int fd, int error) {

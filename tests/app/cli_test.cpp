@@ -150,6 +150,16 @@ TEST_F(Cli, BadUsageIsOneLineAndExitCodeTwo) {
                    2, {"--eye", "beyond the float range"});
     expect_failure(run({"gen", "rooms", "--rooms", "0x3", "-o", dir_ / "x.obj"}), 2, {"--rooms"});
     expect_failure(run({"gen", "rooms", "--detail", "99", "-o", dir_ / "x.obj"}), 2, {"--detail"});
+    // Integers are plain decimal: CLI11 alone read "010" as octal 8 and
+    // wrapped "-1" to 2^64 - 1, silently.
+    for (const char* seed : {"-1", "18446744073709551616", "0x8", "1e3", "", "3 "}) {
+        expect_failure(run({"gen", "rooms", "--seed", seed, "-o", dir_ / "x.obj"}), 2, {"--seed"});
+    }
+    expect_failure(run({"render", scene_, "--views", views_, "--view", "-1", "-o", dir_ / "a.png"}),
+                   2, {"--view"});
+    expect_failure(
+        run({"render", scene_, "--views", views_, "--threads", "0", "-o", dir_ / "a.png"}), 2,
+        {"--threads"});
     expect_failure(run({"gen", "rooms", "-o", dir_ / "x.txt"}), 2, {".obj"});
     EXPECT_EQ(listing(dir_.path()), (std::vector<std::string>{"rooms.obj", "rooms.views"}));
 }
@@ -173,10 +183,22 @@ TEST_F(Cli, BadInputFilesNameTheFileAndLeaveNoOutput) {
                    {"is a directory"});
     expect_failure(run({"render", scene_, "--views", views_, "-o", dir_ / "nowhere" / "a.png"}), 2,
                    {"nowhere", "does not exist"});
+    expect_failure(run({"render", scene_, "--views", views_, "-o", ""}), 2, {"empty"});
+    // An output over an input, or two outputs on one file.
+    expect_failure(run({"render", scene_, "--views", views_, "-o", scene_}), 2,
+                   {"-o", "overwrite the scene"});
+    expect_failure(run({"render", scene_, "--views", views_, "-o", png, "--ids-out", views_}), 2,
+                   {"--ids-out", "overwrite the views"});
+    expect_failure(run({"render", scene_, "--views", views_, "-o", png, "--ids-out", png}), 2,
+                   {"--ids-out", "same file"});
+    // gen checks the views file's name too, before it generates.
+    std::filesystem::create_directory(dir_ / "g.views");
+    expect_failure(run({"gen", "rooms", "-o", dir_ / "g.obj"}), 2, {"g.views", "is a directory"});
     expect_failure(run({"render", scene_, "--views", views_, "-o", dir_.path()}), 2,
                    {"is a directory"});
-    EXPECT_EQ(listing(dir_.path()), (std::vector<std::string>{"bad.views", "binary.obj", "nan.obj",
-                                                              "rooms.obj", "rooms.views"}));
+    EXPECT_EQ(listing(dir_.path()),
+              (std::vector<std::string>{"bad.views", "binary.obj", "g.views", "nan.obj",
+                                        "rooms.obj", "rooms.views"}));
 }
 
 TEST_F(Cli, AFailedWriteIsExitCodeOneAndLeavesNothing) {
@@ -266,6 +288,18 @@ TEST_F(Cli, RasterOptionsAreChecked) {
                         "-o", png}),
                    2, {"--mode cost"});
     EXPECT_FALSE(std::filesystem::exists(png));
+}
+
+TEST_F(Cli, LeadingZerosAndAPlusAreDecimal) {
+    const auto hash_of = [&](const std::string& seed) {
+        const RunResult r =
+            run({"gen", "rooms", "--rooms", "1x1", "--seed", seed, "-o", dir_ / "z.obj"});
+        EXPECT_EQ(r.exit_code, 0) << r.err;
+        return r.out;  // names the scene's hash
+    };
+    EXPECT_EQ(hash_of("010"), hash_of("10"));
+    EXPECT_EQ(hash_of("+10"), hash_of("10"));
+    EXPECT_NE(hash_of("8"), hash_of("10"));
 }
 
 TEST_F(Cli, GenIsDeterministic) {
