@@ -201,6 +201,16 @@ TEST_F(Cli, BadInputFilesNameTheFileAndLeaveNoOutput) {
                                         "rooms.obj", "rooms.views"}));
 }
 
+TEST_F(Cli, AnOutputNameAtTheLengthLimitIsWritten) {
+    // 255 bytes, the usual limit: the temporary file once added a suffix to
+    // it and failed with 'File name too long'.
+    const std::string name = std::string(251, 'a') + ".png";
+    const RunResult r =
+        run({"render", scene_, "--views", views_, "--size", "8x8", "-o", dir_ / name});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(std::filesystem::exists(dir_ / name));
+}
+
 TEST_F(Cli, AFailedWriteIsExitCodeOneAndLeavesNothing) {
     // /proc takes no new files, whoever we are.
     expect_failure(run({"render", scene_, "--views", views_, "--size", "16x12", "-o",
