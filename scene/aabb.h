@@ -23,8 +23,9 @@ struct Aabb {
     }
     [[nodiscard]] bool empty() const { return lo.x > hi.x || lo.y > hi.y || lo.z > hi.z; }
     [[nodiscard]] glm::vec3 extent() const { return hi - lo; }
-    // (Halves first: lo + hi overflows beyond 1.7e38; halving is exact
-    // there, so elsewhere the bits are those of (lo + hi) / 2.)
+    // (Halves first, as lo + hi overflows beyond 1.7e38. Halving is exact
+    // but for subnormals, so wherever the sum does not overflow these are
+    // the bits of (lo + hi) / 2.)
     [[nodiscard]] glm::vec3 centre() const { return lo * 0.5f + hi * 0.5f; }
     // Half the surface area: all SAH needs is ratios.
     [[nodiscard]] float half_area() const {
