@@ -47,13 +47,13 @@ int run_gen_rooms(const GenOptions& o) {
                                std::to_string(ny) + " --seed " + std::to_string(o.seed) +
                                " --detail " + std::to_string(o.detail) +
                                "\nmetres, Z up; one triangle a face, ids in file order";
-    scene::write_views(rooms.views, views_path, header + "\npx py pz dx dy dz ux uy uz fovy");
-    try {
-        scene::write_obj(rooms.scene, obj_path, header);
-    } catch (...) {
-        std::filesystem::remove(views_path);
-        throw;
-    }
+    // Both files or neither.
+    const std::string views =
+        scene::format_views(rooms.views, header + "\npx py pz dx dy dz ux uy uz fovy");
+    const std::string obj = scene::format_obj(rooms.scene, header);
+    const OutputFile outputs[] = {{views_path, std::as_bytes(std::span(views))},
+                                  {obj_path, std::as_bytes(std::span(obj))}};
+    write_files_atomic(outputs);
     std::printf("rooms: %u triangles, %zu vertices, %zu views, hash %s\n",
                 rooms.scene.triangle_count(), rooms.scene.positions().size(), rooms.views.size(),
                 scene::hash_hex(rooms.scene.hash()).c_str());

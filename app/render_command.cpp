@@ -85,11 +85,6 @@ raster::View camera_view_of_scene(const scene::PinholeCamera& camera, const scen
     return raster::camera_view(camera, far * 1e-5, far);
 }
 
-void write_ids(const std::filesystem::path& path, std::span<const std::uint32_t> ids) {
-    // Little-endian uint32 (the machine's order: scene.cpp asserts it).
-    write_file_atomic(path, std::as_bytes(ids));
-}
-
 int run_render(const RenderOptions& o, CLI::App& command) {
     std::optional<tbb::global_control> threads;
     if (o.threads > 0) {
@@ -219,14 +214,12 @@ int run_render(const RenderOptions& o, CLI::App& command) {
             "mean %.1f\n",
             max_tests, double(sum) / double(primary.tests.size()));
     }
-    if (!o.ids_out.empty()) write_ids(o.ids_out, primary.ids);
-    try {
-        tracer::write_png(image, o.output);
-    } catch (...) {
-        // Both outputs or neither.
-        if (!o.ids_out.empty()) std::filesystem::remove(o.ids_out);
-        throw;
-    }
+    // Both outputs or neither (the ids little-endian uint32, the machine's
+    // order: scene.cpp asserts it).
+    const std::vector<std::byte> png = tracer::encode_png(image);
+    std::vector<OutputFile> outputs = {{o.output, png}};
+    if (!o.ids_out.empty()) outputs.push_back({o.ids_out, std::as_bytes(std::span(primary.ids))});
+    write_files_atomic(outputs);
     return 0;
 }
 

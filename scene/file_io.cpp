@@ -8,6 +8,7 @@
 #include <cstring>
 #include <fstream>
 #include <system_error>
+#include <vector>
 
 #include "scene/error.h"
 
@@ -85,9 +86,9 @@ fs::path temporary_name(const fs::path& path) {
     throw_failure(path.string(), std::string("cannot write: ") + std::strerror(error));
 }
 
-}  // namespace
-
-void write_file_atomic(const fs::path& path, std::span<const std::byte> bytes) {
+// Writes `bytes` to a new temporary file for `path`, flushed to disk, and
+// returns its name; throws kFailure, leaving no temporary, when it cannot.
+fs::path write_temporary(const fs::path& path, std::span<const std::byte> bytes) {
     const fs::path tmp = temporary_name(path);
     const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
     if (fd < 0) throw_failure(path.string(), std::string("cannot create: ") + std::strerror(errno));
@@ -106,7 +107,36 @@ void write_file_atomic(const fs::path& path, std::span<const std::byte> bytes) {
     // the whole new one.
     if (::fsync(fd) != 0 && errno != EINVAL) fail_write(path, tmp, fd, errno);
     if (::close(fd) != 0) fail_write(path, tmp, -1, errno);
-    if (::rename(tmp.c_str(), path.c_str()) != 0) fail_write(path, tmp, -1, errno);
+    return tmp;
+}
+
+}  // namespace
+
+void write_files_atomic(std::span<const OutputFile> files) {
+    std::vector<fs::path> written;
+    const auto remove_written = [&] {
+        for (const fs::path& tmp : written) ::unlink(tmp.c_str());
+    };
+    try {
+        for (const OutputFile& f : files) written.push_back(write_temporary(f.path, f.bytes));
+    } catch (...) {
+        remove_written();
+        throw;
+    }
+    for (std::size_t k = 0; k < files.size(); ++k) {
+        if (::rename(written[k].c_str(), files[k].path.c_str()) != 0) {
+            const int error = errno;
+            written.erase(written.begin(), written.begin() + std::ptrdiff_t(k));
+            remove_written();
+            throw_failure(files[k].path.string(),
+                          std::string("cannot write: ") + std::strerror(error));
+        }
+    }
+}
+
+void write_file_atomic(const fs::path& path, std::span<const std::byte> bytes) {
+    const OutputFile file{path, bytes};
+    write_files_atomic({&file, 1});
 }
 
 void write_file_atomic(const fs::path& path, std::string_view text) {

@@ -21,6 +21,16 @@ namespace rc5d {
 void write_file_atomic(const std::filesystem::path& path, std::span<const std::byte> bytes);
 void write_file_atomic(const std::filesystem::path& path, std::string_view text);
 
+// Several files, all or none: each written to a temporary file beside it
+// and flushed first, then all renamed. A failure before the renames leaves
+// every path as it was (an older file of that name too), and removes the
+// temporaries.
+struct OutputFile {
+    std::filesystem::path path;
+    std::span<const std::byte> bytes;
+};
+void write_files_atomic(std::span<const OutputFile> files);
+
 // Fails early, before expensive work, when an output cannot be created:
 // its folder is missing or is not a folder, or `path` is a folder.
 void check_output_path(const std::filesystem::path& path);

@@ -37,14 +37,18 @@ std::uint8_t to_byte(double x) {
 
 }  // namespace
 
-void write_png(const Image& image, const std::filesystem::path& path) {
+std::vector<std::byte> encode_png(const Image& image) {
     static_assert(sizeof(Rgb) == 3);
     RC5D_CHECK(image.width > 0 && image.height > 0);
     std::vector<std::byte> png;
     const int ok = stbi_write_png_to_func(append_bytes, &png, image.width, image.height, 3,
                                           image.pixels.data(), image.width * 3);
     RC5D_CHECK(ok != 0);
-    write_file_atomic(path, png);
+    return png;
+}
+
+void write_png(const Image& image, const std::filesystem::path& path) {
+    write_file_atomic(path, encode_png(image));
 }
 
 Rgb id_colour(std::uint32_t id) {

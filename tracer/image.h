@@ -29,7 +29,9 @@ struct Image {
     }
 };
 
-// Writes a PNG atomically (no partial file on failure; kFailure thrown).
+// The image as PNG bytes, and written atomically (no partial file on
+// failure; kFailure thrown).
+[[nodiscard]] std::vector<std::byte> encode_png(const Image& image);
 void write_png(const Image& image, const std::filesystem::path& path);
 
 // A false colour that tells neighbouring ids apart; kNoItem is black.

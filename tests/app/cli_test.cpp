@@ -6,6 +6,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -217,6 +218,14 @@ TEST_F(Cli, AFailedWriteIsExitCodeOneAndLeavesNothing) {
                         "/proc/rc5d-cli-test.png"}),
                    1, {"/proc/rc5d-cli-test.png", "cannot"});
     EXPECT_FALSE(std::filesystem::exists("/proc/rc5d-cli-test.png"));
+    // Both outputs or neither: an older file where the other one goes stays
+    // as it was (it was once replaced, then removed).
+    write("old.ids", "older");
+    expect_failure(run({"render", scene_, "--views", views_, "--size", "16x12", "-o",
+                        "/proc/rc5d-cli-test.png", "--ids-out", dir_ / "old.ids"}),
+                   1, {"/proc/rc5d-cli-test.png", "cannot"});
+    std::ifstream old(dir_ / "old.ids");
+    EXPECT_EQ(std::string(std::istreambuf_iterator<char>(old), {}), "older");
 }
 
 TEST_F(Cli, RenderWritesAPngAndTheRawItemImage) {
