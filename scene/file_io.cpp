@@ -126,10 +126,11 @@ void write_files_atomic(std::span<const OutputFile> files) {
     for (std::size_t k = 0; k < files.size(); ++k) {
         if (::rename(written[k].c_str(), files[k].path.c_str()) != 0) {
             const int error = errno;
-            written.erase(written.begin(), written.begin() + std::ptrdiff_t(k));
+            // Those before are in place; fail_write removes this one.
+            const fs::path failed = written[k];
+            written.erase(written.begin(), written.begin() + std::ptrdiff_t(k + 1));
             remove_written();
-            throw_failure(files[k].path.string(),
-                          std::string("cannot write: ") + std::strerror(error));
+            fail_write(files[k].path, failed, -1, error);
         }
     }
 }

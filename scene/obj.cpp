@@ -328,8 +328,4 @@ std::string format_obj(const Scene& scene, std::string_view header) {
     return out;
 }
 
-void write_obj(const Scene& scene, const std::filesystem::path& path, std::string_view header) {
-    write_file_atomic(path, format_obj(scene, header));
-}
-
 }  // namespace rc5d::scene

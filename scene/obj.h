@@ -26,6 +26,5 @@ namespace rc5d::scene {
 // Coordinates are written in the shortest form that reads back to the same
 // float, so a written scene loads again with the same hash.
 [[nodiscard]] std::string format_obj(const Scene& scene, std::string_view header);
-void write_obj(const Scene& scene, const std::filesystem::path& path, std::string_view header);
 
 }  // namespace rc5d::scene

@@ -126,9 +126,4 @@ std::string format_views(std::span<const Viewpoint> views, std::string_view head
     return out;
 }
 
-void write_views(std::span<const Viewpoint> views, const std::filesystem::path& path,
-                 std::string_view header) {
-    write_file_atomic(path, format_views(views, header));
-}
-
 }  // namespace rc5d::scene

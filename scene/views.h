@@ -41,7 +41,5 @@ struct Viewpoint {
 // One line a view, numbers in shortest round-trip form, after `header`
 // as comment lines.
 [[nodiscard]] std::string format_views(std::span<const Viewpoint> views, std::string_view header);
-void write_views(std::span<const Viewpoint> views, const std::filesystem::path& path,
-                 std::string_view header);
 
 }  // namespace rc5d::scene

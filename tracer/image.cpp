@@ -18,7 +18,6 @@
 #endif
 
 #include "scene/check.h"
-#include "scene/file_io.h"
 #include "scene/scene.h"
 
 namespace rc5d::tracer {
@@ -45,10 +44,6 @@ std::vector<std::byte> encode_png(const Image& image) {
                                           image.pixels.data(), image.width * 3);
     RC5D_CHECK(ok != 0);
     return png;
-}
-
-void write_png(const Image& image, const std::filesystem::path& path) {
-    write_file_atomic(path, encode_png(image));
 }
 
 Rgb id_colour(std::uint32_t id) {

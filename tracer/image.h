@@ -3,7 +3,6 @@
 #pragma once
 
 #include <cstdint>
-#include <filesystem>
 #include <span>
 #include <vector>
 
@@ -29,10 +28,8 @@ struct Image {
     }
 };
 
-// The image as PNG bytes, and written atomically (no partial file on
-// failure; kFailure thrown).
+// The image as PNG bytes (write_files_atomic writes them).
 [[nodiscard]] std::vector<std::byte> encode_png(const Image& image);
-void write_png(const Image& image, const std::filesystem::path& path);
 
 // A false colour that tells neighbouring ids apart; kNoItem is black.
 [[nodiscard]] Rgb id_colour(std::uint32_t id);
