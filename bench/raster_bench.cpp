@@ -11,6 +11,8 @@
 //   build/release/bench/raster_bench [--benchmark_filter=soft/bunny/camera/1000]
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <string>
@@ -168,9 +170,15 @@ std::vector<std::unique_ptr<BenchScene>> load_scenes() {
         b->area = area_views(b->scene, 11);
         scenes.push_back(std::move(b));
     };
-    if (const auto bunny = shared_scene("stanford-bunny.obj")) {
-        add("bunny", scene::load_obj(*bunny),
-            scene::load_views(bunny->parent_path() / "stanford-bunny.views"));
+    // The shared scenes with their authors' viewpoints: a scanned mesh, and
+    // two game levels (interiors where occlusion dominates, the preprocess's
+    // case), a small one and a larger, curved one.
+    for (const auto& [name, file] : {std::pair{"bunny", "stanford-bunny"},
+                                     std::pair{"dm1", "oa_dm1"}, std::pair{"dm5", "oa_dm5"}}) {
+        if (const auto obj = shared_scene(std::string(file) + ".obj")) {
+            add(name, scene::load_obj(*obj),
+                scene::load_views(obj->parent_path() / (std::string(file) + ".views")));
+        }
     }
     scene::RoomsScene rooms = scene::generate_rooms({});
     add("rooms", std::move(rooms.scene), rooms.views);
@@ -279,6 +287,56 @@ void osmesa(benchmark::State& state, Case c) {
 }
 #endif
 
+#if defined(RC5D_HAVE_OSMESA)
+// Soft and OSMesa on the same views in alternating spells of about 2 ms
+// each, each spell timed on its own: this machine's slow phases, which last
+// seconds to minutes and slow the two by different amounts, then fall on
+// both alike, and the ratio ("x", soft's renders per second over OSMesa's)
+// holds still where the separate soft/ and osmesa/ cases drift apart.
+void paired(benchmark::State& state, Case c) {
+    using Clock = std::chrono::steady_clock;
+    const auto ids = first_ids(c.scene->scene, c.triangles);
+    const ItemSet items(c.scene->scene, ids);
+    std::vector<View> views;
+    for (const BenchView& v : *c.views) views.push_back(v.view(c.size, c.size));
+    raster::SoftRenderer soft;
+    raster::OsmesaRenderer gl;
+    ItemBuffer out;
+    std::size_t k = 0;
+    // Renders `count` views with `renderer`, and the seconds it took.
+    const auto spell = [&](raster::Renderer& renderer, std::size_t count) {
+        const auto start = Clock::now();
+        for (std::size_t n = 0; n < count; ++n) {
+            renderer.render(items, views[k++ % views.size()], out);
+            benchmark::DoNotOptimize(out.ids.data());
+        }
+        return std::chrono::duration<double>(Clock::now() - start).count();
+    };
+    // Warm both (llvmpipe compiles its shaders on the first frames), then
+    // size the spells.
+    spell(gl, 8);
+    spell(soft, 8);
+    const auto renders_in = [&](raster::Renderer& renderer, double seconds) {
+        const double each = spell(renderer, 8) / 8.0;
+        return std::max<std::size_t>(1, static_cast<std::size_t>(seconds / each));
+    };
+    const std::size_t soft_count = renders_in(soft, 2e-3), gl_count = renders_in(gl, 2e-3);
+    double soft_seconds = 0.0, gl_seconds = 0.0;
+    std::size_t soft_renders = 0, gl_renders = 0;
+    for (auto _ : state) {
+        soft_seconds += spell(soft, soft_count);
+        soft_renders += soft_count;
+        gl_seconds += spell(gl, gl_count);
+        gl_renders += gl_count;
+    }
+    const double soft_rate = double(soft_renders) / soft_seconds;
+    const double gl_rate = double(gl_renders) / gl_seconds;
+    state.counters["soft/s"] = soft_rate;
+    state.counters["osmesa/s"] = gl_rate;
+    state.counters["x"] = soft_rate / gl_rate;
+}
+#endif
+
 // The rays of every view at this size, generated before timing.
 std::vector<std::vector<Ray>> view_rays(const Case& c) {
     std::vector<std::vector<Ray>> rays;
@@ -360,6 +418,8 @@ int main(int argc, char** argv) {
              {std::pair{"camera", &s->camera}, std::pair{"point", &s->point},
               std::pair{"area", &s->area}}) {
             for (std::uint32_t triangles : {1000u, 10000u, 0xFFFFFFFFu}) {
+                // (A subset as large as the scene is the "all" case.)
+                if (triangles != 0xFFFFFFFFu && triangles >= s->scene.triangle_count()) continue;
                 const std::string subset =
                     triangles == 0xFFFFFFFFu ? "all" : std::to_string(triangles);
                 for (int size : {32, 64, 128, 256, 512}) {
@@ -369,6 +429,7 @@ int main(int argc, char** argv) {
                     benchmark::RegisterBenchmark(("soft/" + name).c_str(), soft, c);
 #if defined(RC5D_HAVE_OSMESA)
                     benchmark::RegisterBenchmark(("osmesa/" + name).c_str(), osmesa, c);
+                    benchmark::RegisterBenchmark(("paired/" + name).c_str(), paired, c);
 #endif
 #if defined(RC5D_HAVE_EMBREE)
                     benchmark::RegisterBenchmark(("embree16/" + name).c_str(), embree, c);
