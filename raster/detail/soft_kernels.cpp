@@ -937,7 +937,8 @@ HWY_INLINE void store_rows(VI v, std::int32_t* p, std::size_t width) {
 // kNarrowRows rows per vector, lane l holding column l % 4 of row l / 4:
 // the same per-pixel operations as draw_box, on a fraction of the vectors.
 // Returns the first row left to draw (fewer than kNarrowRows remain).
-int draw_narrow(const TriangleSetup& t, const SpanConstants& c, Framebuffer& fb) {
+int draw_narrow(const TriangleSetup& t, Framebuffer& fb) {
+    const SpanConstants c(t);
     const DF df;
     const DI di;
     const VI column = hn::And(c.iota, hn::Set(di, 3));
@@ -980,7 +981,6 @@ int draw_narrow(const TriangleSetup& t, const SpanConstants& c, Framebuffer& fb)
 
 // A small triangle whose edge functions fit in 32 bits: its whole box.
 void rasterize_rows(const TriangleSetup& t, Framebuffer& fb) {
-    const SpanConstants c(t);
     const std::int64_t f[3] = {t.f[0], t.f[1], t.f[2]};
     constexpr int kAll[3] = {0, 1, 2};
     int j0 = t.j0;
@@ -988,10 +988,12 @@ void rasterize_rows(const TriangleSetup& t, Framebuffer& fb) {
     // (Its 4 columns must not run past the row: then stores of other
     // pixels' own values could land after their rows' own.)
     if (t.i1 - t.i0 < 4 && t.j1 - t.j0 >= kNarrowRows - 1 && t.i0 + 3 < fb.width) {
-        j0 = draw_narrow(t, c, fb);
+        j0 = draw_narrow(t, fb);
         if (j0 > t.j1) return;
     }
 #endif
+    // (Made here, after the narrow part, so that it stays in registers.)
+    const SpanConstants c(t);
     std::int64_t at_j0[3];
     for (int k = 0; k < 3; ++k) at_j0[k] = f[k] + t.step_y[k] * (j0 - t.j0);
     draw_box<false, 3, false>(t, c, t.i0, t.i0, t.i1, j0, t.j1, at_j0, kAll, fb);
@@ -1272,9 +1274,12 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
         for (int c = 0; c < 3; ++c) v[c] = {scratch.x[c][n], scratch.y[c][n], scratch.d[c][n]};
     };
     // Sets up fast-route slot n; false when it covers no pixel centre.
-    auto set_up = [&](std::size_t n, const SnappedVertex(&snapped)[3], TriangleSetup& setup) {
+    // (A small one needs only the corners' depths of them.)
+    auto set_up = [&](std::size_t n, TriangleSetup& setup) {
         const auto id = static_cast<std::int32_t>(items.ids()[std::size_t(scratch.index[n])]);
         if (scratch.route[n] != kSmall) {
+            SnappedVertex snapped[3];
+            snapped_corners(n, snapped);
             return setup_triangle(snapped, vc.width, vc.height, id, setup);
         }
         setup.i0 = scratch.i0[n];
@@ -1290,8 +1295,9 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
         setup.d_origin = scratch.d_origin[n];
         setup.d_dx = scratch.d_dx[n];
         setup.d_dy = scratch.d_dy[n];
-        setup.d_min = std::min({snapped[0].d, snapped[1].d, snapped[2].d});
-        setup.d_max = std::max({snapped[0].d, snapped[1].d, snapped[2].d});
+        const float d0 = scratch.d[0][n], d1 = scratch.d[1][n], d2 = scratch.d[2][n];
+        setup.d_min = std::min({d0, d1, d2});
+        setup.d_max = std::max({d0, d1, d2});
         setup.id = id;
         return true;
     };
@@ -1309,20 +1315,22 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
     // A fast-route triangle: dropped before set-up when the depth already
     // drawn hides it.
     auto draw_fast = [&](std::size_t n) {
-        SnappedVertex snapped[3];
-        snapped_corners(n, snapped);
         // (The front end found the box of a small one.)
-        const bool hidden =
-            scratch.route[n] == kSmall
-                ? hidden_before_setup(fb, scratch.i0[n], scratch.i1[n], scratch.j0[n],
-                                      scratch.j1[n], scratch.nearest[n])
-                : hidden_before_setup(fb, snapped, scratch.nearest[n]);
+        bool hidden;
+        if (scratch.route[n] == kSmall) {
+            hidden = hidden_before_setup(fb, scratch.i0[n], scratch.i1[n], scratch.j0[n],
+                                         scratch.j1[n], scratch.nearest[n]);
+        } else {
+            SnappedVertex snapped[3];
+            snapped_corners(n, snapped);
+            hidden = hidden_before_setup(fb, snapped, scratch.nearest[n]);
+        }
         if (hidden) {
             ++scratch.stats.hidden;
             return;
         }
         TriangleSetup setup;
-        if (set_up(n, snapped, setup)) draw(setup);
+        if (set_up(n, setup)) draw(setup);
     };
     const auto live_count = std::size_t(scratch.live_count);
 
@@ -1366,10 +1374,8 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
         if (scratch.route[n] == kClipped) {
             clip(n, keep);
         } else {
-            SnappedVertex snapped[3];
-            snapped_corners(n, snapped);
             TriangleSetup setup;
-            if (set_up(n, snapped, setup)) keep(setup);
+            if (set_up(n, setup)) keep(setup);
         }
     }
     // Distinct keys, so the drawing order does not depend on the sort either.
