@@ -59,27 +59,26 @@ inline int clip_polygon(const ViewConstants& vc, const ClipVertex (&corners)[3],
         count = out;
         std::swap(current, next);
     };
-    // The near plane (z >= -w, that is e <= w), then the guard band, whose
-    // four passes are skipped at once when every vertex is inside all four
-    // (each would leave the polygon as it is).
+    // The near plane (z >= -w, that is e <= w), then the guard band: a pass
+    // for each of its planes that some vertex lies beyond, as the near pass
+    // left them (the corners a pass adds lie on edges between them, inside
+    // the others but for rounding; usually one plane of the four cuts).
     pass([](const ClipVertex& c) { return c.w - c.e; });
     const float gx = vc.guard_x, gy = vc.guard_y;
     const auto left = [gx](const ClipVertex& c) { return gx * c.w + c.x; };
     const auto right = [gx](const ClipVertex& c) { return gx * c.w - c.x; };
     const auto bottom = [gy](const ClipVertex& c) { return gy * c.w + c.y; };
     const auto top = [gy](const ClipVertex& c) { return gy * c.w - c.y; };
-    bool inside_guard = true;
+    unsigned beyond = 0;
     for (int k = 0; k < count; ++k) {
         const ClipVertex& c = current[k];
-        inside_guard &=
-            (left(c) >= 0.0f) & (right(c) >= 0.0f) & (bottom(c) >= 0.0f) & (top(c) >= 0.0f);
+        beyond |= (left(c) >= 0.0f ? 0u : 1u) | (right(c) >= 0.0f ? 0u : 2u) |
+                  (bottom(c) >= 0.0f ? 0u : 4u) | (top(c) >= 0.0f ? 0u : 8u);
     }
-    if (!inside_guard) {
-        pass(left);
-        pass(right);
-        pass(bottom);
-        pass(top);
-    }
+    if ((beyond & 1u) != 0) pass(left);
+    if ((beyond & 2u) != 0) pass(right);
+    if ((beyond & 4u) != 0) pass(bottom);
+    if ((beyond & 8u) != 0) pass(top);
     if (current != polygon) std::copy(current, current + count, polygon);
     return count;
 }
