@@ -290,9 +290,10 @@ void osmesa(benchmark::State& state, Case c) {
 #if defined(RC5D_HAVE_OSMESA)
 // Soft and OSMesa on the same views in alternating spells of about 2 ms
 // each, each spell timed on its own: this machine's slow phases, which last
-// seconds to minutes and slow the two by different amounts, then fall on
-// both alike, and the ratio ("x", soft's renders per second over OSMesa's)
-// holds still where the separate soft/ and osmesa/ cases drift apart.
+// seconds to minutes, then fall on both, and the ratio ("x", soft's renders
+// per second over OSMesa's) is steadier than that of the separate soft/ and
+// osmesa/ cases. (Not steady: the phases slow the two by different amounts,
+// and single cases still move by 10% to 50% between whole runs here.)
 void paired(benchmark::State& state, Case c) {
     using Clock = std::chrono::steady_clock;
     const auto ids = first_ids(c.scene->scene, c.triangles);

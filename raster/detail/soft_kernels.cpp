@@ -1227,8 +1227,9 @@ bool hidden_by_depth(const Framebuffer& fb, int i0, int i1, int j0, int j1, floa
 // snapped corners and its nearest corner (its pixels keep to the corners'
 // depth range): the coarse blocks, then the pixels of the box themselves
 // when it is no larger than rasterize_rows draws (reading them costs a
-// fraction of drawing them; at 128^2 and up as well as below, where blocks
-// alone hide little: 0.1% to 5.6% fewer instructions there on rooms views).
+// fraction of drawing them, at every viewport size: at 128^2 and up, where
+// the blocks alone used to decide, it saves 0.1% to 5.6% of the
+// instructions of rooms views).
 bool hidden_before_setup(const Framebuffer& fb, int i0, int i1, int j0, int j1, float nearest) {
     // The front end passes no empty box on; were one to come, set-up decides.
     if (i0 > i1 || j0 > j1) return false;
@@ -1273,8 +1274,9 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
     auto snapped_corners = [&](std::size_t n, SnappedVertex(&v)[3]) {
         for (int c = 0; c < 3; ++c) v[c] = {scratch.x[c][n], scratch.y[c][n], scratch.d[c][n]};
     };
-    // Sets up fast-route slot n; false when it covers no pixel centre.
-    // (A small one needs only the corners' depths of them.)
+    // Sets up fast-route slot n; false when it covers no pixel centre. (The
+    // front end set up a small one: of its corners, only their depths are
+    // read.)
     auto set_up = [&](std::size_t n, TriangleSetup& setup) {
         const auto id = static_cast<std::int32_t>(items.ids()[std::size_t(scratch.index[n])]);
         if (scratch.route[n] != kSmall) {
