@@ -1276,12 +1276,16 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
     };
     // Sets up fast-route slot n; false when it covers no pixel centre. (The
     // front end set up a small one: of its corners, only their depths are
-    // read.)
-    auto set_up = [&](std::size_t n, TriangleSetup& setup) {
+    // read. Another one's are read here unless the caller has them.)
+    auto set_up = [&](std::size_t n, TriangleSetup& setup, const SnappedVertex* corners = nullptr) {
         const auto id = static_cast<std::int32_t>(items.ids()[std::size_t(scratch.index[n])]);
         if (scratch.route[n] != kSmall) {
             SnappedVertex snapped[3];
-            snapped_corners(n, snapped);
+            if (corners != nullptr) {
+                std::copy(corners, corners + 3, snapped);
+            } else {
+                snapped_corners(n, snapped);
+            }
             return setup_triangle(snapped, vc.width, vc.height, id, setup);
         }
         setup.i0 = scratch.i0[n];
@@ -1318,21 +1322,19 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
     // drawn hides it.
     auto draw_fast = [&](std::size_t n) {
         // (The front end found the box of a small one.)
-        bool hidden;
-        if (scratch.route[n] == kSmall) {
-            hidden = hidden_before_setup(fb, scratch.i0[n], scratch.i1[n], scratch.j0[n],
-                                         scratch.j1[n], scratch.nearest[n]);
-        } else {
-            SnappedVertex snapped[3];
-            snapped_corners(n, snapped);
-            hidden = hidden_before_setup(fb, snapped, scratch.nearest[n]);
-        }
+        const bool small = scratch.route[n] == kSmall;
+        SnappedVertex snapped[3];
+        if (!small) snapped_corners(n, snapped);
+        const bool hidden =
+            small ? hidden_before_setup(fb, scratch.i0[n], scratch.i1[n], scratch.j0[n],
+                                        scratch.j1[n], scratch.nearest[n])
+                  : hidden_before_setup(fb, snapped, scratch.nearest[n]);
         if (hidden) {
             ++scratch.stats.hidden;
             return;
         }
         TriangleSetup setup;
-        if (set_up(n, setup)) draw(setup);
+        if (set_up(n, setup, small ? nullptr : snapped)) draw(setup);
     };
     const auto live_count = std::size_t(scratch.live_count);
 
