@@ -42,6 +42,7 @@ pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 find_path(STB_INCLUDE_DIR stb_image_write.h PATH_SUFFIXES stb REQUIRED)
 
 # Modules, in DESIGN.md's data-flow order: each depends only on those above it.
+add_subdirectory(common)
 add_subdirectory(scene)
 add_subdirectory(raster)
 add_subdirectory(tracer)

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "scene/error.h"
-#include "scene/text.h"
+#include "common/error.h"
+#include "common/text.h"
 
 namespace rc5d::app {
 

@@ -5,8 +5,8 @@
 #include <memory>
 
 #include "app/cli.h"
-#include "scene/error.h"
-#include "scene/file_io.h"
+#include "common/error.h"
+#include "common/file_io.h"
 #include "scene/obj.h"
 #include "scene/rooms.h"
 #include "scene/views.h"

@@ -8,7 +8,8 @@
 #include <vector>
 
 #include "app/cli.h"
-#include "scene/error.h"
+#include "common/error.h"
+#include "common/version.h"
 
 namespace {
 
@@ -32,7 +33,7 @@ int main(int argc, char** argv) {
         "(Sharpe et al. 2003), on the CPU",
         "rc5d-cpu");
     app.require_subcommand(1);
-    app.set_version_flag("--version", "rc5d-cpu 0.1.0");
+    app.set_version_flag("--version", std::string("rc5d-cpu ") + rc5d::kVersionString);
     std::vector<rc5d::app::Subcommand> commands = {rc5d::app::add_render_command(app),
                                                    rc5d::app::add_gen_command(app)};
     const char* chosen = "rc5d-cpu";
@@ -73,7 +74,7 @@ int main(int argc, char** argv) {
         std::fputs(app.help().c_str(), stdout);
         return 0;
     } catch (const CLI::CallForVersion&) {
-        std::puts("rc5d-cpu 0.1.0");
+        std::printf("rc5d-cpu %s\n", rc5d::kVersionString);
         return 0;
     } catch (const CLI::ParseError& e) {
         std::string where = "rc5d-cpu";

@@ -8,7 +8,7 @@
 #include <span>
 #include <vector>
 
-#include "scene/ray.h"
+#include "common/ray.h"
 #include "scene/scene.h"
 
 namespace rc5d::bench {

@@ -25,7 +25,7 @@
 #include "raster/view.h"
 #include "scene/camera.h"
 #include "scene/obj.h"
-#include "scene/random.h"
+#include "common/random.h"
 #include "scene/rooms.h"
 #include "scene/views.h"
 #include "tracer/bvh.h"
@@ -82,7 +82,7 @@ std::vector<BenchView> camera_views(const scene::Scene& s,
 // on a random direction face.
 struct BenchCell {
     glm::dvec3 lo, hi;
-    raster::DirectionFace face{0};
+    DirectionFace face{0};
     double u0 = -1, u1 = 1, v0 = -1, v1 = 1;
 };
 
@@ -99,7 +99,7 @@ BenchCell random_cell(const scene::Scene& s, Rng& rng) {
         if (dim == 3) halve(c.u0, c.u1);
         if (dim == 4) halve(c.v0, c.v1);
     }
-    c.face = raster::DirectionFace{int(rng.below(6))};
+    c.face = DirectionFace{int(rng.below(6))};
     return c;
 }
 
@@ -127,7 +127,7 @@ std::vector<BenchView> cell_views(const scene::Scene& s, std::uint64_t seed, Mak
 // Point-samples from the exit face of random cells.
 std::vector<BenchView> point_views(const scene::Scene& s, std::uint64_t seed) {
     return cell_views(s, seed, [](const BenchCell& c, Rng& rng, double diagonal) {
-        raster::PointSample p;
+        raster::PointSampleView p;
         p.face = c.face;
         for (int k = 0; k < 3; ++k) p.origin[k] = rng.uniform(c.lo[k], c.hi[k]);
         p.origin[p.face.axis()] = p.face.sign() > 0 ? c.hi[p.face.axis()] : c.lo[p.face.axis()];
@@ -146,7 +146,7 @@ std::vector<BenchView> point_views(const scene::Scene& s, std::uint64_t seed) {
 // the cell.
 std::vector<BenchView> area_views(const scene::Scene& s, std::uint64_t seed) {
     return cell_views(s, seed, [](const BenchCell& c, Rng& rng, double diagonal) {
-        raster::AreaSample a;
+        raster::AreaSampleView a;
         a.box_lo = c.lo;
         a.box_hi = c.hi;
         a.face = c.face;

@@ -6,7 +6,7 @@
 
 #include <glm/gtc/type_ptr.hpp>
 
-#include "scene/error.h"
+#include "common/error.h"
 
 namespace rc5d::raster {
 

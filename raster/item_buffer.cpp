@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "scene/check.h"
+#include "common/check.h"
 
 namespace rc5d::raster {
 

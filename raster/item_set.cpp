@@ -7,7 +7,7 @@
 
 #include <glm/common.hpp>
 
-#include "scene/check.h"
+#include "common/check.h"
 
 namespace rc5d::raster {
 

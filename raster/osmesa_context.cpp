@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <mutex>
 
-#include "scene/error.h"
+#include "common/error.h"
 
 namespace rc5d::raster {
 

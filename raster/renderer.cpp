@@ -1,7 +1,7 @@
 #include "raster/renderer.h"
 
 #include "raster/soft_renderer.h"
-#include "scene/error.h"
+#include "common/error.h"
 
 #if defined(RC5D_HAVE_OSMESA)
 #include "raster/osmesa_renderer.h"

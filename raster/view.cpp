@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "scene/check.h"
+#include "common/check.h"
 
 namespace rc5d::raster {
 
@@ -27,15 +27,7 @@ glm::dvec3 unit(int axis) {
 
 }  // namespace
 
-glm::dvec3 DirectionFace::direction(double u, double v) const {
-    glm::dvec3 d(0.0);
-    d[axis()] = sign();
-    d[u_axis()] = u;
-    d[v_axis()] = v;
-    return d;
-}
-
-View PointSample::view(int width, int height) const {
+View PointSampleView::view(int width, int height) const {
     check_viewport(width, height);
     RC5D_CHECK(u1 > u0 && v1 > v0 && near > 0.0 && far > near);
     const int a = face.axis(), b = face.u_axis(), c = face.v_axis();
@@ -60,7 +52,7 @@ View PointSample::view(int width, int height) const {
     return view;
 }
 
-Ray PointSample::pixel_ray(int i, int j, int width, int height) const {
+Ray PointSampleView::pixel_ray(int i, int j, int width, int height) const {
     const double u = u0 + (i + 0.5) * (u1 - u0) / width;
     const double v = v0 + (j + 0.5) * (v1 - v0) / height;
     Ray ray;
@@ -71,7 +63,7 @@ Ray PointSample::pixel_ray(int i, int j, int width, int height) const {
     return ray;
 }
 
-View AreaSample::view(int width, int height) const {
+View AreaSampleView::view(int width, int height) const {
     check_viewport(width, height);
     const glm::dvec3 d = face.direction(u, v);
     const int n = normal_axis, p = (n + 1) % 3, q = (n + 2) % 3;
@@ -101,7 +93,7 @@ View AreaSample::view(int width, int height) const {
     return view;
 }
 
-Ray AreaSample::pixel_ray(int i, int j, int width, int height) const {
+Ray AreaSampleView::pixel_ray(int i, int j, int width, int height) const {
     const int n = normal_axis, p = (n + 1) % 3, q = (n + 2) % 3;
     glm::dvec3 origin(0.0);
     origin[n] = high_side ? box_hi[n] : box_lo[n];

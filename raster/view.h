@@ -8,8 +8,9 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include "common/ray_space.h"
 #include "scene/camera.h"
-#include "scene/ray.h"
+#include "common/ray.h"
 
 namespace rc5d::raster {
 
@@ -25,26 +26,12 @@ struct View {
     int height = 1;  // 1 .. kMaxViewportSize
 };
 
-// The dominant-axis face of the direction cube (DESIGN.md, Conventions):
-// f = 2 * axis + (d[axis] < 0), so 0:+X 1:-X 2:+Y 3:-Y 4:+Z 5:-Z. Its
-// direction coordinates are u = d[b] / |d[a]|, v = d[c] / |d[a]| with
-// b = (a + 1) % 3, c = (a + 2) % 3.
-struct DirectionFace {
-    int face;
-    [[nodiscard]] int axis() const { return face / 2; }
-    [[nodiscard]] double sign() const { return face % 2 == 0 ? 1.0 : -1.0; }
-    [[nodiscard]] int u_axis() const { return (axis() + 1) % 3; }
-    [[nodiscard]] int v_axis() const { return (axis() + 2) % 3; }
-    // The direction (not unit) with d[axis] = sign, d[b] = u, d[c] = v.
-    [[nodiscard]] glm::dvec3 direction(double u, double v) const;
-};
-
 // A point-sample: from `origin`, the directions of one face whose (u, v) lie
 // in [u0, u1] x [v0, v1], as an off-axis perspective frustum (glFrustum-like)
 // whose image rectangle is exactly that range. Pixel (i, j) is the ray from
 // the origin with u = u0 + (i + 0.5)(u1 - u0)/W, v = v0 + (j + 0.5)(v1 - v0)/H;
 // depth runs along the face's axis from `near` to `far` (both > 0).
-struct PointSample {
+struct PointSampleView {
     glm::dvec3 origin{0.0};
     DirectionFace face{0};
     double u0 = -1.0, u1 = 1.0, v0 = -1.0, v1 = 1.0;
@@ -66,7 +53,7 @@ struct PointSample {
 // rectangle and must leave the box through it (d[normal_axis] > 0 on the
 // high side, < 0 on the low side); depth runs from the rectangle to `far`
 // in units of the direction (t along d, |d[face axis]| = 1).
-struct AreaSample {
+struct AreaSampleView {
     glm::dvec3 box_lo{0.0}, box_hi{1.0};
     int normal_axis = 0;
     bool high_side = true;

@@ -5,7 +5,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "scene/check.h"
+#include "common/check.h"
 
 namespace rc5d::scene {
 

@@ -9,7 +9,7 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
-#include "scene/ray.h"
+#include "common/ray.h"
 #include "scene/views.h"
 
 namespace rc5d::scene {

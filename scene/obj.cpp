@@ -10,10 +10,10 @@
 #include <utility>
 #include <vector>
 
-#include "scene/check.h"
-#include "scene/error.h"
-#include "scene/file_io.h"
-#include "scene/text.h"
+#include "common/check.h"
+#include "common/error.h"
+#include "common/file_io.h"
+#include "common/text.h"
 
 namespace rc5d::scene {
 

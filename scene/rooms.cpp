@@ -12,9 +12,9 @@
 #include <utility>
 #include <vector>
 
-#include "scene/check.h"
-#include "scene/error.h"
-#include "scene/random.h"
+#include "common/check.h"
+#include "common/error.h"
+#include "common/random.h"
 
 namespace rc5d::scene {
 

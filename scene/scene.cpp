@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <utility>
 
-#include "scene/check.h"
+#include "common/check.h"
 
 namespace rc5d::scene {
 

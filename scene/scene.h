@@ -13,7 +13,7 @@
 
 #include <glm/vec3.hpp>
 
-#include "scene/aabb.h"
+#include "common/aabb.h"
 
 namespace rc5d {
 

@@ -7,10 +7,10 @@
 
 #include <glm/geometric.hpp>
 
-#include "scene/check.h"
-#include "scene/error.h"
-#include "scene/file_io.h"
-#include "scene/text.h"
+#include "common/check.h"
+#include "common/error.h"
+#include "common/file_io.h"
+#include "common/text.h"
 
 namespace rc5d::scene {
 

@@ -7,7 +7,7 @@ packages=(
     build-essential cmake pkg-config
     libtbb-dev libglm-dev libstb-dev libtinyobjloader-dev
     libgtest-dev libgmock-dev libbenchmark-dev
-    libosmesa6-dev libhwy-dev libcli11-dev nlohmann-json3-dev libxxhash-dev
+    libosmesa6-dev libegl-dev libgl-dev libegl-mesa0 libhwy-dev libcli11-dev nlohmann-json3-dev libxxhash-dev
     libembree-dev
 )
 

@@ -17,6 +17,10 @@ function(rc5d_add_test_binary name)
                          PROPERTIES ENVIRONMENT "RC5D_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
 endfunction()
 
+rc5d_add_test_binary(common_tests
+    common/ray_space_test.cpp)
+target_link_libraries(common_tests PRIVATE rc5d_common)
+
 rc5d_add_test_binary(scene_tests
     scene/obj_test.cpp
     scene/rooms_test.cpp

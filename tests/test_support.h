@@ -11,8 +11,8 @@
 #include <optional>
 #include <string>
 
-#include "scene/error.h"
-#include "scene/random.h"
+#include "common/error.h"
+#include "common/random.h"
 
 namespace rc5d::testing {
 

@@ -4,7 +4,7 @@
 #include <memory>
 #include <string_view>
 
-#include "scene/ray.h"
+#include "common/ray.h"
 #include "scene/scene.h"
 #include "tracer/bvh.h"
 #include "tracer/hit.h"

@@ -9,7 +9,7 @@
 #include <limits>
 #include <memory>
 
-#include "scene/check.h"
+#include "common/check.h"
 #include "tracer/simd4.h"
 #include "tracer/watertight.h"
 

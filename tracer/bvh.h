@@ -27,8 +27,8 @@
 
 #include <glm/vec3.hpp>
 
-#include "scene/aabb.h"
-#include "scene/ray.h"
+#include "common/aabb.h"
+#include "common/ray.h"
 #include "scene/scene.h"
 #include "tracer/hit.h"
 

@@ -17,7 +17,7 @@
 #pragma GCC diagnostic pop
 #endif
 
-#include "scene/check.h"
+#include "common/check.h"
 #include "scene/scene.h"
 
 namespace rc5d::tracer {

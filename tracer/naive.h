@@ -2,7 +2,7 @@
 // BVH is tested against, and the paper's baseline ("speed-up vs naive").
 #pragma once
 
-#include "scene/ray.h"
+#include "common/ray.h"
 #include "scene/scene.h"
 #include "tracer/hit.h"
 

@@ -7,7 +7,7 @@
 #include <glm/geometric.hpp>
 
 #include "scene/camera.h"
-#include "scene/check.h"
+#include "common/check.h"
 
 namespace rc5d::tracer {
 

@@ -9,8 +9,8 @@
 
 #include <glm/vec3.hpp>
 
-#include "scene/random.h"
-#include "scene/ray.h"
+#include "common/random.h"
+#include "common/ray.h"
 #include "scene/scene.h"
 #include "scene/views.h"
 

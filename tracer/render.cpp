@@ -8,7 +8,7 @@
 
 #include <glm/geometric.hpp>
 
-#include "scene/check.h"
+#include "common/check.h"
 #include "tracer/naive.h"
 
 namespace rc5d::tracer {

@@ -15,7 +15,8 @@
 
 #include <glm/vec3.hpp>
 
-#include "scene/ray.h"
+#include "common/axis.h"
+#include "common/ray.h"
 
 namespace rc5d::tracer {
 
@@ -28,7 +29,7 @@ struct WatertightRay {
 
     explicit WatertightRay(const Ray& ray) : org(ray.org), tmin(ray.tmin) {
         const glm::vec3 a(std::abs(ray.dir.x), std::abs(ray.dir.y), std::abs(ray.dir.z));
-        kz = (a.x >= a.y && a.x >= a.z) ? 0 : (a.y >= a.z ? 1 : 2);
+        kz = largest_axis(a.x, a.y, a.z);
         kx = kz == 2 ? 0 : kz + 1;
         ky = kx == 2 ? 0 : kx + 1;
         if (ray.dir[kz] < 0.0f) {

@@ -4,7 +4,7 @@
 #include <bit>
 #include <cstring>
 
-#include "scene/check.h"
+#include "common/check.h"
 
 namespace rc5d::raster::detail {
 

@@ -17,7 +17,7 @@
 
 #include "raster/detail/soft_common.h"
 #include "raster/detail/soft_kernels.h"
-#include "scene/check.h"
+#include "common/check.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace rc5d::raster::detail {

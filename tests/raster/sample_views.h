@@ -74,7 +74,7 @@ inline RandomCell random_cell(const scene::Scene& s, TestRng& rng, int splits) {
 
 // The exit faces of a cell (DESIGN.md, Candidate sets): (normal axis, high side).
 inline std::vector<std::pair<int, bool>> exit_faces(const RandomCell& c) {
-    const raster::DirectionFace f{c.face};
+    const DirectionFace f{c.face};
     std::vector<std::pair<int, bool>> faces = {{f.axis(), f.sign() > 0}};
     if (c.u1 > 0) faces.push_back({f.u_axis(), true});
     if (c.u0 < 0) faces.push_back({f.u_axis(), false});
@@ -87,10 +87,10 @@ inline TestView point_sample_test_view(const scene::Scene& s, TestRng& rng, int 
     const RandomCell c = random_cell(s, rng, int(rng.below(8)));
     const auto faces = exit_faces(c);
     const auto [normal, high] = faces[rng.below(std::uint32_t(faces.size()))];
-    raster::PointSample p;
+    raster::PointSampleView p;
     for (int k = 0; k < 3; ++k) p.origin[k] = rng.uniform(c.lo[k], c.hi[k]);
     p.origin[normal] = high ? c.hi[normal] : c.lo[normal];
-    p.face = raster::DirectionFace{c.face};
+    p.face = DirectionFace{c.face};
     p.u0 = c.u0;
     p.u1 = c.u1;
     p.v0 = c.v0;
@@ -111,12 +111,12 @@ inline TestView area_sample_test_view(const scene::Scene& s, TestRng& rng, int w
         const RandomCell c = random_cell(s, rng, int(rng.below(8)));
         const auto faces = exit_faces(c);
         const auto [normal, high] = faces[rng.below(std::uint32_t(faces.size()))];
-        raster::AreaSample a;
+        raster::AreaSampleView a;
         a.box_lo = c.lo;
         a.box_hi = c.hi;
         a.normal_axis = normal;
         a.high_side = high;
-        a.face = raster::DirectionFace{c.face};
+        a.face = DirectionFace{c.face};
         a.u = rng.uniform(c.u0, c.u1);
         a.v = rng.uniform(c.v0, c.v1);
         const glm::dvec3 d = a.face.direction(a.u, a.v);

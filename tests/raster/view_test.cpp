@@ -40,7 +40,7 @@ void expect_view_matches_rays(const View& view, auto pixel_ray, double tolerance
 TEST(PointSampleView, EveryPixelIsTheRayDesignMdDefines) {
     rc5d::testing::TestRng rng(1);
     for (int face = 0; face < 6; ++face) {
-        PointSample s;
+        PointSampleView s;
         s.origin = {0.5, -1.25, 3.0};
         s.face = DirectionFace{face};
         s.u0 = rng.uniform(-1, 0);
@@ -57,7 +57,7 @@ TEST(PointSampleView, EveryPixelIsTheRayDesignMdDefines) {
 
 TEST(PointSampleView, PixelRayIsAsDesignMdWritesIt) {
     // Face -Y (3): axis 1, sign -1, u along z, v along x.
-    PointSample s;
+    PointSampleView s;
     s.origin = {1, 2, 3};
     s.face = DirectionFace{3};
     s.u0 = -0.5;
@@ -73,7 +73,7 @@ TEST(AreaSampleView, EveryPixelIsTheRayDesignMdDefines) {
     rc5d::testing::TestRng rng(2);
     for (int face = 0; face < 6; ++face) {
         for (int normal = 0; normal < 3; ++normal) {
-            AreaSample s;
+            AreaSampleView s;
             s.box_lo = {-1.0, 0.5, 2.0};
             s.box_hi = {0.5, 1.5, 4.0};
             s.normal_axis = normal;
@@ -93,7 +93,7 @@ TEST(AreaSampleView, EveryPixelIsTheRayDesignMdDefines) {
 }
 
 TEST(AreaSampleView, PixelRayStartsOnTheFaceAsDesignMdWritesIt) {
-    AreaSample s;
+    AreaSampleView s;
     s.box_lo = {0, 0, 0};
     s.box_hi = {4, 2, 8};
     s.normal_axis = 2;  // the face z = 8; i runs along x, j along y

@@ -15,9 +15,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "scene/error.h"
+#include "common/error.h"
 #include "scene/obj.h"
-#include "scene/random.h"
+#include "common/random.h"
 #include "test_support.h"
 
 namespace rc5d::scene {

@@ -18,7 +18,7 @@
 #include <utility>
 #include <vector>
 
-#include "scene/error.h"
+#include "common/error.h"
 #include "scene/obj.h"
 #include "test_support.h"
 

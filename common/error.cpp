@@ -1,4 +1,4 @@
-#include "scene/error.h"
+#include "common/error.h"
 
 namespace rc5d {
 

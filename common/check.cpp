@@ -1,4 +1,4 @@
-#include "scene/check.h"
+#include "common/check.h"
 
 #include <cstdio>
 #include <cstdlib>

@@ -1,4 +1,4 @@
-#include "scene/text.h"
+#include "common/text.h"
 
 #include <algorithm>
 #include <charconv>
@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <string>
 
-#include "scene/error.h"
+#include "common/error.h"
 
 namespace rc5d::text {
 

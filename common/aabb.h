@@ -6,6 +6,8 @@
 
 #include <glm/vec3.hpp>
 
+#include "common/axis.h"
+
 namespace rc5d {
 
 struct Aabb {
@@ -35,7 +37,7 @@ struct Aabb {
     }
     [[nodiscard]] int largest_axis() const {
         const glm::vec3 e = extent();
-        return (e.x >= e.y && e.x >= e.z) ? 0 : (e.y >= e.z ? 1 : 2);
+        return rc5d::largest_axis(e.x, e.y, e.z);
     }
     [[nodiscard]] bool contains(const glm::vec3& p) const {
         return p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y && p.z >= lo.z &&

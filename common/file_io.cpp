@@ -1,4 +1,4 @@
-#include "scene/file_io.h"
+#include "common/file_io.h"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -10,7 +10,7 @@
 #include <system_error>
 #include <vector>
 
-#include "scene/error.h"
+#include "common/error.h"
 
 namespace rc5d {
 
