@@ -2,7 +2,9 @@
 // rays from the scenes' real views and on uniformly random rays, against
 // Embree 3's rtcIntersect1 on the same rays where Embree is installed.
 // Every kernel is checked against the brute-force loop before it is timed,
-// and Embree's answers are compared with ours (agreement is reported).
+// and Embree's answers are compared with ours (agreement is reported). The
+// edge-on cases time the same BVH with a triangle test that does not refuse
+// edge-on hits, so that bvh / edge-on is what exactness costs.
 //
 //   build/release/bench/bvh_bench [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
@@ -84,7 +86,11 @@ void bvh_build(benchmark::State& state, const BenchScene* b, int threads) {
     state.counters["nodes"] = double(nodes);
 }
 
-void bvh_trace(benchmark::State& state, const BenchScene* b, const std::vector<Ray>* rays) {
+// `exact` false times the triangle test without its refusal of edge-on hits
+// (tracer/watertight.h), the "edge-on" cases: the refusal's cost is the
+// ratio of bvh to edge-on in one run.
+void bvh_trace(benchmark::State& state, const BenchScene* b, const std::vector<Ray>* rays,
+               bool exact) {
     const tracer::Bvh bvh(b->scene);
     if (!bvh_is_exact(*b, bvh, *rays)) {
         state.SkipWithError("BVH disagrees with the brute-force loop");
@@ -93,7 +99,13 @@ void bvh_trace(benchmark::State& state, const BenchScene* b, const std::vector<R
     std::size_t hits = 0;
     tracer::RayStats stats;
     for (auto _ : state) {
-        for (const Ray& ray : *rays) hits += bvh.closest_hit(ray, &stats).hit() ? 1 : 0;
+        if (exact) {
+            for (const Ray& ray : *rays) hits += bvh.closest_hit(ray, &stats).hit() ? 1 : 0;
+        } else {
+            for (const Ray& ray : *rays) {
+                hits += bvh.closest_hit_accepting_edge_on(ray, &stats).hit() ? 1 : 0;
+            }
+        }
     }
     benchmark::DoNotOptimize(hits);
     const double n = double(rays->size());
@@ -149,10 +161,15 @@ int main(int argc, char** argv) {
                                      int(tbb::this_task_arena::max_concurrency()))
             ->Unit(benchmark::kMillisecond)
             ->UseRealTime();
-        benchmark::RegisterBenchmark(("bvh/primary/" + b->name).c_str(), bvh_trace, b, &b->primary)
-            ->Unit(benchmark::kMillisecond);
-        benchmark::RegisterBenchmark(("bvh/random/" + b->name).c_str(), bvh_trace, b, &b->random)
-            ->Unit(benchmark::kMillisecond);
+        for (const bool exact : {true, false}) {
+            const std::string kind = exact ? "bvh/" : "edge-on/";
+            benchmark::RegisterBenchmark((kind + "primary/" + b->name).c_str(), bvh_trace, b,
+                                         &b->primary, exact)
+                ->Unit(benchmark::kMillisecond);
+            benchmark::RegisterBenchmark((kind + "random/" + b->name).c_str(), bvh_trace, b,
+                                         &b->random, exact)
+                ->Unit(benchmark::kMillisecond);
+        }
 #if defined(RC5D_HAVE_EMBREE)
         benchmark::RegisterBenchmark(("embree/build-1-thread/" + b->name).c_str(), embree_build, b)
             ->Unit(benchmark::kMillisecond)

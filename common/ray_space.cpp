@@ -41,17 +41,23 @@ Cell5D Cell5D::root(DirectionFace face, const glm::dvec3& lo, const glm::dvec3& 
 
 double Cell5D::lower(Dim dim) const {
     switch (dim) {
-        case Dim::kU: return u0;
-        case Dim::kV: return v0;
-        default: return lo[int(dim)];
+        case Dim::kU:
+            return u0;
+        case Dim::kV:
+            return v0;
+        default:
+            return lo[int(dim)];
     }
 }
 
 double Cell5D::upper(Dim dim) const {
     switch (dim) {
-        case Dim::kU: return u1;
-        case Dim::kV: return v1;
-        default: return hi[int(dim)];
+        case Dim::kU:
+            return u1;
+        case Dim::kV:
+            return v1;
+        default:
+            return hi[int(dim)];
     }
 }
 
@@ -83,7 +89,9 @@ bool Cell5D::contains(const Ray& ray) const {
 
 Cell5D::ExitSides Cell5D::exit_sides() const {
     ExitSides out;
-    const auto add = [&](int axis, bool high) { out.sides[std::size_t(out.count++)] = {axis, high}; };
+    const auto add = [&](int axis, bool high) {
+        out.sides[std::size_t(out.count++)] = {axis, high};
+    };
     // Every ray of the cell moves towards +sign along the face's axis.
     add(face.axis(), !face.negative());
     // u = d[b] / |d[a]|: its sign is the sign of d[b], whatever the face's.
@@ -108,8 +116,12 @@ std::array<Cell5D, 2> Cell5D::split(Dim dim) const {
         Cell5D& c = halves[std::size_t(side)];
         c.address[std::size_t(k)].level += 1;
         c.address[std::size_t(k)].index = address[std::size_t(k)].index * 2 + std::uint64_t(side);
-        double& bound = side == 0 ? (dim == Dim::kU ? c.u1 : dim == Dim::kV ? c.v1 : c.hi[k])
-                                  : (dim == Dim::kU ? c.u0 : dim == Dim::kV ? c.v0 : c.lo[k]);
+        double& bound = side == 0 ? (dim == Dim::kU   ? c.u1
+                                     : dim == Dim::kV ? c.v1
+                                                      : c.hi[k])
+                                  : (dim == Dim::kU   ? c.u0
+                                     : dim == Dim::kV ? c.v0
+                                                      : c.lo[k]);
         bound = m;
     }
     return halves;

@@ -10,43 +10,61 @@ target_compile_definitions(rc5d_test_support INTERFACE
 target_include_directories(rc5d_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rc5d_test_support INTERFACE rc5d_options GTest::gtest GTest::gtest_main)
 
+# rc5d_add_test_binary(NAME LABEL unit|differential|long TIMEOUT SECONDS
+#                      SOURCES ...): one GoogleTest binary, each of its tests
+# registered with CTest under the label, with the timeout (seconds, on
+# this 2-core machine with the other test running beside it).
+#   unit          quick checks against hand-computed values and brute force
+#   differential  one implementation held against another (the rasteriser
+#                 against exact ray casting and OpenGL)
+#   long          opt-in checks of minutes (-DRC5D_LONG_TESTS=ON)
+# The quick tier: ctest --preset release -L unit
 function(rc5d_add_test_binary name)
-    add_executable(${name} ${ARGN})
+    cmake_parse_arguments(PARSE_ARGV 1 arg "" "LABEL;TIMEOUT" "SOURCES")
+    if(NOT arg_LABEL OR NOT arg_TIMEOUT OR NOT arg_SOURCES)
+        message(FATAL_ERROR "rc5d_add_test_binary(${name}): LABEL, TIMEOUT and SOURCES are required")
+    endif()
+    add_executable(${name} ${arg_SOURCES})
     target_link_libraries(${name} PRIVATE rc5d_test_support)
-    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
-                         PROPERTIES ENVIRONMENT "RC5D_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+    gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                         PROPERTIES ENVIRONMENT "RC5D_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp"
+                                    LABELS ${arg_LABEL} TIMEOUT ${arg_TIMEOUT})
 endfunction()
 
-rc5d_add_test_binary(common_tests
+rc5d_add_test_binary(common_tests LABEL unit TIMEOUT 60 SOURCES
     common/ray_space_test.cpp)
 target_link_libraries(common_tests PRIVATE rc5d_common)
 
-rc5d_add_test_binary(scene_tests
+rc5d_add_test_binary(scene_tests LABEL unit TIMEOUT 120 SOURCES
     scene/obj_test.cpp
     scene/rooms_test.cpp
     scene/scene_test.cpp
     scene/views_test.cpp)
 target_link_libraries(scene_tests PRIVATE rc5d_scene)
 
-rc5d_add_test_binary(tracer_tests
+rc5d_add_test_binary(tracer_tests LABEL unit TIMEOUT 180 SOURCES
     tracer/bvh_test.cpp
+    tracer/exact_reference_test.cpp
     tracer/ray_sets_test.cpp
     tracer/watertight_test.cpp)
 target_link_libraries(tracer_tests PRIVATE rc5d_tracer PkgConfig::XXHASH)
 
 # The command line as a process.
-rc5d_add_test_binary(app_tests app/cli_test.cpp)
+rc5d_add_test_binary(app_tests LABEL unit TIMEOUT 120 SOURCES app/cli_test.cpp)
 target_compile_definitions(app_tests PRIVATE RC5D_CPU_EXE="$<TARGET_FILE:rc5d-cpu>")
 add_dependencies(app_tests rc5d-cpu)
 
 # The long checks, opt-in: -DRC5D_LONG_TESTS=ON.
 if(RC5D_LONG_TESTS)
-    rc5d_add_test_binary(long_checks tracer/bvh_long_check.cpp)
+    rc5d_add_test_binary(long_checks LABEL long TIMEOUT 3600 SOURCES tracer/bvh_long_check.cpp)
     target_link_libraries(long_checks PRIVATE rc5d_tracer)
 endif()
 
-rc5d_add_test_binary(raster_tests
-    raster/comparison_test.cpp
+rc5d_add_test_binary(raster_tests LABEL unit TIMEOUT 180 SOURCES
     raster/soft_renderer_test.cpp
     raster/view_test.cpp)
 target_link_libraries(raster_tests PRIVATE rc5d_raster rc5d_tracer)
+
+rc5d_add_test_binary(raster_differential_tests LABEL differential TIMEOUT 300 SOURCES
+    raster/comparison_test.cpp)
+target_link_libraries(raster_differential_tests PRIVATE rc5d_raster rc5d_tracer)

@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "common/check.h"
+#include "tracer/nearest_hit.h"
 #include "tracer/simd4.h"
 #include "tracer/watertight.h"
 
@@ -489,7 +490,8 @@ inline void traverse(const std::vector<Bvh::Node>& nodes, Bvh::NodeRef root,
 
 }  // namespace
 
-Hit Bvh::closest_hit(const Ray& ray, RayStats* stats) const {
+template <bool kRefuseEdgeOn>
+Hit Bvh::closest_hit_impl(const Ray& ray, RayStats* stats) const {
     const WatertightRay wray(ray);
     Hit best;
     float tmax = ray.tmax;
@@ -499,12 +501,8 @@ Hit Bvh::closest_hit(const Ray& ray, RayStats* stats) const {
                  tests += count;
                  for (std::uint32_t k = first; k < first + count; ++k) {
                      const LeafTriangle& tri = triangles_[k];
-                     float t, u, v;
-                     if (intersect_watertight(wray, tri.a, tri.b, tri.c, limit, t, u, v) &&
-                         best.loses_to(t, tri.id)) {
-                         best = Hit{tri.id, t, u, v};
-                         limit = t;
-                     }
+                     nearest_hit_step<kRefuseEdgeOn>(wray, tri.a, tri.b, tri.c, tri.id, best,
+                                                     limit);
                  }
                  return false;
              });
@@ -513,6 +511,14 @@ Hit Bvh::closest_hit(const Ray& ray, RayStats* stats) const {
         stats->node_visits += visits;
     }
     return best;
+}
+
+Hit Bvh::closest_hit(const Ray& ray, RayStats* stats) const {
+    return closest_hit_impl<true>(ray, stats);
+}
+
+Hit Bvh::closest_hit_accepting_edge_on(const Ray& ray, RayStats* stats) const {
+    return closest_hit_impl<false>(ray, stats);
 }
 
 bool Bvh::any_hit(const Ray& ray, RayStats* stats) const {

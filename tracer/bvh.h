@@ -11,14 +11,9 @@
 // by as much again of how far a ray's origin lies beyond that, for rays
 // from far away.
 //
-// One exception, known and not yet handled: a ray in (or within rounding of)
-// a triangle's plane. Its edge functions are rounding noise, which may all
-// take one sign, and the watertight test then reports a t whose point may
-// lie outside the triangle's padded box: the naive loop reports that hit,
-// the BVH may skip it (a review found such rays; 2 x 10^5 ordinary random
-// rays gave none). Refusing the hits whose det is within its rounding error
-// of 0, in the triangle test, fixes it, but a first try measured 6% to 10%
-// fewer BVH rays per second (noisy timings; not settled).
+// Rays in, or within rounding of, a triangle's plane are no exception: the
+// triangle test refuses edge-on hits (watertight.h), so every hit it reports
+// lies on its triangle, inside the triangle's padded box.
 #pragma once
 
 #include <cstdint>
@@ -55,6 +50,11 @@ public:
     // The nearest hit in [ray.tmin, ray.tmax] (tmin >= 0), or no hit.
     // `stats` counts the triangle tests and node visits when given.
     [[nodiscard]] Hit closest_hit(const Ray& ray, RayStats* stats = nullptr) const;
+    // The same without the refusal of edge-on hits (watertight.h): not
+    // exact, and not for use but by bench/bvh_bench, which measures what the
+    // refusal costs against it in one run.
+    [[nodiscard]] Hit closest_hit_accepting_edge_on(const Ray& ray,
+                                                    RayStats* stats = nullptr) const;
     // Whether anything is hit in [ray.tmin, ray.tmax]: stops at the first.
     [[nodiscard]] bool any_hit(const Ray& ray, RayStats* stats = nullptr) const;
 
@@ -87,6 +87,9 @@ public:
     };
 
 private:
+    template <bool kRefuseEdgeOn>
+    [[nodiscard]] Hit closest_hit_impl(const Ray& ray, RayStats* stats) const;
+
     std::vector<Node> nodes_;
     std::vector<LeafTriangle> triangles_;
     NodeRef root_ = 0;

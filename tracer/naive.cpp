@@ -1,8 +1,25 @@
 #include "tracer/naive.h"
 
+#include "tracer/nearest_hit.h"
 #include "tracer/watertight.h"
 
 namespace rc5d::tracer {
+
+Hit nearest_hit(const scene::Scene& scene, std::span<const std::uint32_t> ids, const Ray& ray,
+                RayStats* stats) {
+    const WatertightRay wray(ray);
+    Hit best;
+    float tmax = ray.tmax;
+    std::uint64_t tests = 0;
+    for (const std::uint32_t id : ids) {
+        if (scene.is_degenerate(id)) continue;
+        ++tests;
+        const auto v = scene.vertices(id);
+        nearest_hit_step(wray, v[0], v[1], v[2], id, best, tmax);
+    }
+    if (stats != nullptr) stats->triangle_tests += tests;
+    return best;
+}
 
 Hit naive_closest_hit(const scene::Scene& scene, const Ray& ray, RayStats* stats) {
     const WatertightRay wray(ray);
@@ -13,11 +30,7 @@ Hit naive_closest_hit(const scene::Scene& scene, const Ray& ray, RayStats* stats
         if (scene.is_degenerate(id)) continue;
         ++tests;
         const auto v = scene.vertices(id);
-        float t, u, w;
-        if (intersect_watertight(wray, v[0], v[1], v[2], tmax, t, u, w) && best.loses_to(t, id)) {
-            best = Hit{id, t, u, w};
-            tmax = t;
-        }
+        nearest_hit_step(wray, v[0], v[1], v[2], id, best, tmax);
     }
     if (stats != nullptr) stats->triangle_tests += tests;
     return best;

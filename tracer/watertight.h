@@ -8,6 +8,14 @@
 // the triangles of a closed mesh. When an edge function is exactly zero it
 // is recomputed in double, where the product of two floats is exact, so the
 // sign is right even then. No back-face culling: rays hit both sides.
+//
+// A ray in, or within rounding of, the triangle's plane sees the triangle
+// edge on: its three edge functions are rounding noise that may all take one
+// sign, and the t computed from them is noise too, possibly far outside the
+// triangle. Such "hits" are refused: the determinant (the sum of the edge
+// functions) must exceed a bound on its rounding error (see det_error_bound),
+// so that every hit reported lies on the triangle, which the BVH's boxes
+// rely on to agree with the naive loop on every ray.
 #pragma once
 
 #include <cmath>
@@ -43,8 +51,44 @@ struct WatertightRay {
     }
 };
 
+// A bound on the rounding error of the determinant u + v + w, first order in
+// the unit roundoff. Each sheared coordinate, px = P[kx] - sx * P[kz] for a
+// corner P, carries an error of a few ulps of ex(P) = |P[kx]| + |sx P[kz]|
+// (from P - org, from sx, and from the product and difference); an edge
+// function such as u = cx * by - cy * bx then errs by about
+// |cx| ey(B) + ex(C) |by| + |cy| ex(B) + ey(C) |bx|, plus its own product
+// rounding, which these terms cover. The factor 8 ulps leaves a margin over
+// the 4 to 5 that the operation count gives. Products below FLT_MIN lose
+// relative precision, so 8 subnormal ulps are added: a ray that runs a
+// subnormal distance beside a plane would otherwise escape the bound. Only
+// near edge-on views reach it: for a triangle of size s at distance D seen
+// at angle a, |det| ~ s^2 sin a while the bound is ~ 100 s D 2^-24, so hits
+// with s sin a / D above about 10^-5 are never refused.
+struct ShearedCorner {
+    float x, y;    // the corner's sheared 2D position
+    float ex, ey;  // the magnitudes that bound their rounding errors
+};
+
+inline ShearedCorner sheared_corner(const WatertightRay& r, const glm::vec3& P, float x, float y) {
+    return {x, y, std::abs(P[r.kx]) + std::abs(r.sx * P[r.kz]),
+            std::abs(P[r.ky]) + std::abs(r.sy * P[r.kz])};
+}
+
+inline float det_error_bound(const ShearedCorner& a, const ShearedCorner& b,
+                             const ShearedCorner& c) {
+    const auto edge = [](const ShearedCorner& p, const ShearedCorner& q) {
+        // The error of p.x * q.y - p.y * q.x.
+        return std::abs(p.x) * q.ey + p.ex * std::abs(q.y) + std::abs(p.y) * q.ex +
+               p.ey * std::abs(q.x);
+    };
+    return 0x1p-21f * (edge(c, b) + edge(a, c) + edge(b, a)) + 0x1p-146f;
+}
+
 // Tests the triangle (a, b, c) against the ray for tmin <= t <= tmax. On a
 // hit, writes t and the barycentrics of b and c and returns true.
+// kRefuseEdgeOn = false leaves out the refusal of edge-on hits (see above):
+// only the benchmark that measures what the refusal costs asks for that.
+template <bool kRefuseEdgeOn = true>
 inline bool intersect_watertight(const WatertightRay& r, const glm::vec3& a, const glm::vec3& b,
                                  const glm::vec3& c, float tmax, float& t_out, float& u_out,
                                  float& v_out) {
@@ -69,6 +113,12 @@ inline bool intersect_watertight(const WatertightRay& r, const glm::vec3& a, con
     if ((u < 0.0f || v < 0.0f || w < 0.0f) && (u > 0.0f || v > 0.0f || w > 0.0f)) return false;
     const float det = u + v + w;
     if (det == 0.0f) return false;
+    if constexpr (kRefuseEdgeOn) {
+        const ShearedCorner sa = sheared_corner(r, A, ax, ay);
+        const ShearedCorner sb = sheared_corner(r, B, bx, by);
+        const ShearedCorner sc = sheared_corner(r, C, cx, cy);
+        if (!(std::abs(det) > det_error_bound(sa, sb, sc))) return false;
+    }
 
     const float az = r.sz * A[r.kz];
     const float bz = r.sz * B[r.kz];

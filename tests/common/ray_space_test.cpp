@@ -109,8 +109,8 @@ TEST(DirectionCoordinates, AxesAndSignedZeros) {
     struct Case {
         glm::vec3 d;
         int face;
-    } cases[] = {{{1, z, z}, 0},  {{-1, z, z}, 1}, {{z, 1, z}, 2},   {{z, -1, z}, 3},
-                 {{z, z, 1}, 4},  {{z, z, -1}, 5}, {{1, nz, nz}, 0}, {{-1, nz, z}, 1},
+    } cases[] = {{{1, z, z}, 0},   {{-1, z, z}, 1},  {{z, 1, z}, 2},   {{z, -1, z}, 3},
+                 {{z, z, 1}, 4},   {{z, z, -1}, 5},  {{1, nz, nz}, 0}, {{-1, nz, z}, 1},
                  {{nz, 1, nz}, 2}, {{nz, nz, -1}, 5}};
     for (const Case& c : cases) {
         const DirectionCoordinates dc = direction_coordinates(c.d);
@@ -302,9 +302,9 @@ TEST(EnterBox, InsideIsUnchangedAndMissesAreNothing) {
     EXPECT_EQ(e->ray.org, inside.org);
     EXPECT_EQ(e->ray.tmin, inside.tmin);
     EXPECT_EQ(e->ray.tmax, inside.tmax);
-    EXPECT_FALSE(enter_box(Ray{{2, 0.5f, 0.5f}, {1, 0, 0}, 0, kInf}, box));  // away
-    EXPECT_FALSE(enter_box(Ray{{2, 2, 0.5f}, {-1, 0, 0}, 0, kInf}, box));    // beside
-    EXPECT_FALSE(enter_box(Ray{{2, 0.5f, 0.5f}, {-1, 0, 0}, 0, 0.5f}, box));  // too short
+    EXPECT_FALSE(enter_box(Ray{{2, 0.5f, 0.5f}, {1, 0, 0}, 0, kInf}, box));      // away
+    EXPECT_FALSE(enter_box(Ray{{2, 2, 0.5f}, {-1, 0, 0}, 0, kInf}, box));        // beside
+    EXPECT_FALSE(enter_box(Ray{{2, 0.5f, 0.5f}, {-1, 0, 0}, 0, 0.5f}, box));     // too short
     EXPECT_FALSE(enter_box(Ray{{2, 0.5f, 0.5f}, {-1, 0, 0}, 2.5f, kInf}, box));  // starts beyond
     // Parallel to a slab, outside it.
     EXPECT_FALSE(enter_box(Ray{{-1, 2, 0.5f}, {1, 0, 0}, 0, kInf}, box));

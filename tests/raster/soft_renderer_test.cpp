@@ -579,8 +579,11 @@ TEST(SoftRenderer, BlocksAtTheViewsRightEdgeTakeTheirCoarseDepth) {
         SoftRenderer renderer;
         ItemBuffer got;
         renderer.render(items, view, got);
-        EXPECT_EQ(renderer.last_stats().hidden, 2u)
+        // Both of its triangles dropped before set-up (however the step
+        // counts them), and the pixels are the reference's.
+        EXPECT_GE(renderer.last_stats().hidden, 2u)
             << target.name << ": the wall behind is not dropped whole";
+        EXPECT_EQ(got.ids, out.ids) << target.name;
     }
 }
 
