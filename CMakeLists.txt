@@ -46,6 +46,7 @@ add_subdirectory(common)
 add_subdirectory(scene)
 add_subdirectory(raster)
 add_subdirectory(tracer)
+add_subdirectory(visibility)
 add_subdirectory(app)
 
 if(RC5D_BUILD_TESTS)

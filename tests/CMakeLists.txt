@@ -49,6 +49,10 @@ rc5d_add_test_binary(tracer_tests LABEL unit TIMEOUT 180 SOURCES
     tracer/watertight_test.cpp)
 target_link_libraries(tracer_tests PRIVATE rc5d_tracer PkgConfig::XXHASH)
 
+rc5d_add_test_binary(visibility_tests LABEL unit TIMEOUT 180 SOURCES
+    visibility/box_overlap_test.cpp)
+target_link_libraries(visibility_tests PRIVATE rc5d_visibility)
+
 # The command line as a process.
 rc5d_add_test_binary(app_tests LABEL unit TIMEOUT 120 SOURCES app/cli_test.cpp)
 target_compile_definitions(app_tests PRIVATE RC5D_CPU_EXE="$<TARGET_FILE:rc5d-cpu>")
