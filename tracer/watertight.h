@@ -57,31 +57,28 @@ struct WatertightRay {
 // (from P - org, from sx, and from the product and difference); an edge
 // function such as u = cx * by - cy * bx then errs by about
 // |cx| ey(B) + ex(C) |by| + |cy| ex(B) + ey(C) |bx|, plus its own product
-// rounding, which these terms cover. The factor 8 ulps leaves a margin over
-// the 4 to 5 that the operation count gives. Products below FLT_MIN lose
-// relative precision, so 8 subnormal ulps are added: a ray that runs a
-// subnormal distance beside a plane would otherwise escape the bound. Only
-// near edge-on views reach it: for a triangle of size s at distance D seen
-// at angle a, |det| ~ s^2 sin a while the bound is ~ 100 s D 2^-24, so hits
-// with s sin a / D above about 10^-5 are never refused.
-struct ShearedCorner {
-    float x, y;    // the corner's sheared 2D position
-    float ex, ey;  // the magnitudes that bound their rounding errors
-};
-
-inline ShearedCorner sheared_corner(const WatertightRay& r, const glm::vec3& P, float x, float y) {
-    return {x, y, std::abs(P[r.kx]) + std::abs(r.sx * P[r.kz]),
-            std::abs(P[r.ky]) + std::abs(r.sy * P[r.kz])};
-}
-
-inline float det_error_bound(const ShearedCorner& a, const ShearedCorner& b,
-                             const ShearedCorner& c) {
-    const auto edge = [](const ShearedCorner& p, const ShearedCorner& q) {
-        // The error of p.x * q.y - p.y * q.x.
-        return std::abs(p.x) * q.ey + p.ex * std::abs(q.y) + std::abs(p.y) * q.ex +
-               p.ey * std::abs(q.x);
+// rounding, which these terms cover. Summed over the three edges these are
+// the cross terms of (sum |px|)(sum ey) + (sum |py|)(sum ex), which bound
+// them with two products. The factor 8 ulps leaves a margin over the 4 to 5
+// that the operation count gives. Products below FLT_MIN lose relative
+// precision, so 8 subnormal ulps are added: a ray that runs a subnormal
+// distance beside a plane would otherwise escape the bound. Only near
+// edge-on views reach it: for a triangle of size s at distance D seen at
+// angle a, |det| ~ s^2 sin a while the bound is ~ 100 s D 2^-24, so hits with
+// s sin a / D above about 10^-5 are never refused.
+inline float det_error_bound(const WatertightRay& r, const glm::vec3& A, const glm::vec3& B,
+                             const glm::vec3& C, float ax, float ay, float bx, float by, float cx,
+                             float cy) {
+    const auto ex = [&](const glm::vec3& P) {
+        return std::abs(P[r.kx]) + std::abs(r.sx * P[r.kz]);
     };
-    return 0x1p-21f * (edge(c, b) + edge(a, c) + edge(b, a)) + 0x1p-146f;
+    const auto ey = [&](const glm::vec3& P) {
+        return std::abs(P[r.ky]) + std::abs(r.sy * P[r.kz]);
+    };
+    const float sum_x = std::abs(ax) + std::abs(bx) + std::abs(cx);
+    const float sum_y = std::abs(ay) + std::abs(by) + std::abs(cy);
+    return 0x1p-21f * (sum_x * (ey(A) + ey(B) + ey(C)) + sum_y * (ex(A) + ex(B) + ex(C))) +
+           0x1p-146f;
 }
 
 // Tests the triangle (a, b, c) against the ray for tmin <= t <= tmax. On a
@@ -113,18 +110,17 @@ inline bool intersect_watertight(const WatertightRay& r, const glm::vec3& a, con
     if ((u < 0.0f || v < 0.0f || w < 0.0f) && (u > 0.0f || v > 0.0f || w > 0.0f)) return false;
     const float det = u + v + w;
     if (det == 0.0f) return false;
-    if constexpr (kRefuseEdgeOn) {
-        const ShearedCorner sa = sheared_corner(r, A, ax, ay);
-        const ShearedCorner sb = sheared_corner(r, B, bx, by);
-        const ShearedCorner sc = sheared_corner(r, C, cx, cy);
-        if (!(std::abs(det) > det_error_bound(sa, sb, sc))) return false;
-    }
 
     const float az = r.sz * A[r.kz];
     const float bz = r.sz * B[r.kz];
     const float cz = r.sz * C[r.kz];
     const float t = (u * az + v * bz + w * cz) / det;
     if (!(t >= r.tmin && t <= tmax)) return false;
+    // Last, so that only hits that would count pay for it (t is noise when
+    // this refuses, but refused either way).
+    if constexpr (kRefuseEdgeOn) {
+        if (!(std::abs(det) > det_error_bound(r, A, B, C, ax, ay, bx, by, cx, cy))) return false;
+    }
     t_out = t;
     u_out = v / det;
     v_out = w / det;
