@@ -2,6 +2,7 @@
 
 #include <tiny_obj_loader.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <istream>
@@ -25,10 +26,21 @@ namespace {
 // against it and to name the line of any index problem found later.
 struct ObjOutline {
     std::size_t vertices = 0;
+    std::size_t texcoords = 0;  // `vt` statements
+    std::size_t normals = 0;    // `vn` statements
     std::size_t faces = 0;
     std::size_t triangles = 0;
     std::size_t other_elements = 0;  // `l` and `p` statements
 };
+
+// The statements of the OBJ specification (Wavefront, appendix B1) besides
+// v, vt, vn and f: read by no one here, but known, so that anything else
+// (a typo, a file that is not OBJ) is an error with its line.
+constexpr std::string_view kOtherStatements[] = {
+    "vp",       "l",      "p",          "g",         "o",     "s",     "mg",   "usemtl", "mtllib",
+    "maplib",   "usemap", "cstype",     "deg",       "bmat",  "step",  "curv", "curv2",  "surf",
+    "parm",     "trim",   "hole",       "scrv",      "sp",    "end",   "con",  "bevel",  "c_interp",
+    "d_interp", "lod",    "shadow_obj", "trace_obj", "ctech", "stech", "call", "csh"};
 
 // The float nearest to the number `token`, whose double value is `value`
 // (used only where float parsing reports the range: overflow gives
@@ -61,17 +73,29 @@ public:
             } else {
                 face();
             }
+        } else if (keyword == "vt") {
+            attribute("a texture coordinate (vt u [v [w]])", 1, 3);
+            ++outline_.texcoords;
+        } else if (keyword == "vn") {
+            attribute("a normal (vn x y z)", 3, 3);
+            ++outline_.normals;
         } else if (keyword == "l" || keyword == "p") {
             ++outline_.other_elements;
+        } else if (std::find(std::begin(kOtherStatements), std::end(kOtherStatements), keyword) ==
+                   std::end(kOtherStatements)) {
+            fail("unknown statement " + text::quote(keyword) + " (not an OBJ keyword)");
         }
-        // Everything else (vn, vt, g, o, s, usemtl, mtllib, ...) is ignored.
+        // The other known statements (g, o, s, usemtl, mtllib, ...) are ignored.
     }
 
     ObjOutline finish() {
-        if (max_index_ > outline_.vertices) {
-            fail_at(max_index_line_, "vertex index " + std::to_string(max_index_) +
-                                         " is out of range: the file defines " +
-                                         std::to_string(outline_.vertices) + " vertices");
+        for (const IndexRange* range : {&vertex_range_, &texcoord_range_, &normal_range_}) {
+            if (range->max > *range->defined) {
+                fail_at(range->max_line, std::string(range->name) + " index " +
+                                             std::to_string(range->max) +
+                                             " is out of range: the file defines " +
+                                             std::to_string(*range->defined) + " " + range->plural);
+            }
         }
         if (outline_.faces == 0) {
             std::string what =
@@ -102,6 +126,22 @@ private:
     [[noreturn]] void fail_at(std::size_t line, const std::string& what) const {
         if (line == 0) throw_bad_input(source_, what);
         throw_bad_input(source_, line, what);
+    }
+
+    // vt and vn: only checked (the scene uses positions alone).
+    void attribute(const char* what, std::size_t min, std::size_t max) {
+        const std::size_t count = tokens_.size() - 1;
+        if (count < min || count > max) {
+            fail(std::string(what) + " has " +
+                 (min == max ? std::to_string(min)
+                             : std::to_string(min) + " to " + std::to_string(max)) +
+                 " numbers, this one has " + std::to_string(count));
+        }
+        for (std::size_t i = 1; i < tokens_.size(); ++i) {
+            const std::optional<double> value = text::parse_double(tokens_[i]);
+            if (!value) fail(text::quote(tokens_[i]) + " is not a number");
+            if (!std::isfinite(*value)) fail(text::quote(tokens_[i]) + " is not a finite number");
+        }
     }
 
     void vertex() {
@@ -140,8 +180,42 @@ private:
         outline_.triangles += count - 2;
     }
 
+    // The indices of one kind that faces refer to.
+    struct IndexRange {
+        const char* name;            // "vertex"
+        const char* plural;          // "vertices"
+        const std::size_t* defined;  // how many the file has defined so far
+        std::uint64_t max = 0;       // the largest positive index seen
+        std::size_t max_line = 0;    // where
+    };
+
+    // An index of `range`: 1-based, or negative counting back from the last
+    // one defined so far; positive ones may refer forward (checked against
+    // the total at the end).
+    void check_index(std::string_view token, std::string_view part, IndexRange& range) {
+        const std::optional<std::int64_t> index = text::parse_int(part);
+        if (!index) {
+            fail("face vertex " + text::quote(token) + " is not of the form v, v/vt, v//vn or " +
+                 "v/vt/vn");
+        }
+        if (*index == 0) {
+            fail(std::string(range.name) + " index 0 is invalid: OBJ indices start at 1");
+        }
+        if (*index < 0) {
+            // (Negated in unsigned arithmetic: -INT64_MIN overflows.)
+            if (std::uint64_t{0} - static_cast<std::uint64_t>(*index) > *range.defined) {
+                fail("relative " + std::string(range.name) + " index " + std::to_string(*index) +
+                     " reaches before the first " + range.name + " (" +
+                     std::to_string(*range.defined) + " defined so far)");
+            }
+        } else if (static_cast<std::uint64_t>(*index) > range.max) {
+            range.max = static_cast<std::uint64_t>(*index);
+            range.max_line = line_->number;
+        }
+    }
+
     // "v", "v/vt", "v//vn" or "v/vt/vn"; only v is used, the others must
-    // still be integers.
+    // still refer to a vt or vn statement of the file.
     void face_vertex(std::string_view token) {
         std::string_view parts[3];
         std::size_t n = 0;
@@ -153,31 +227,12 @@ private:
                 start = i + 1;
             }
         }
-        for (std::size_t k = 1; k < n; ++k) {
-            if (k == 1 && parts[1].empty() && n == 3) continue;  // v//vn
-            if (!text::parse_int(parts[k])) {
-                fail("face vertex " + text::quote(token) +
-                     " is not of the form v, v/vt, v//vn or "
-                     "v/vt/vn");
-            }
-        }
-        const std::optional<std::int64_t> index = text::parse_int(parts[0]);
-        if (!index) {
+        if (!text::parse_int(parts[0])) {
             fail("face vertex " + text::quote(token) + " does not start with a vertex index");
         }
-        if (*index == 0) fail("vertex index 0 is invalid: OBJ indices start at 1");
-        if (*index < 0) {
-            // (Negated in unsigned arithmetic: -INT64_MIN overflows.)
-            if (std::uint64_t{0} - static_cast<std::uint64_t>(*index) > outline_.vertices) {
-                fail("relative vertex index " + std::to_string(*index) +
-                     " reaches before the first vertex (" + std::to_string(outline_.vertices) +
-                     " defined so far)");
-            }
-        } else if (static_cast<std::uint64_t>(*index) > max_index_) {
-            // Forward references are allowed; checked against the total at the end.
-            max_index_ = static_cast<std::uint64_t>(*index);
-            max_index_line_ = line_->number;
-        }
+        check_index(token, parts[0], vertex_range_);
+        if (n >= 2 && !(parts[1].empty() && n == 3)) check_index(token, parts[1], texcoord_range_);
+        if (n == 3) check_index(token, parts[2], normal_range_);
     }
 
     std::string_view source_;
@@ -188,8 +243,10 @@ private:
     const text::Line* line_ = nullptr;
     std::vector<std::string_view> tokens_;
     ObjOutline outline_;
-    std::uint64_t max_index_ = 0;
-    std::size_t max_index_line_ = 0;
+    IndexRange vertex_range_{"vertex", "vertices", &outline_.vertices};
+    IndexRange texcoord_range_{"texture coordinate", "texture coordinates (vt)",
+                               &outline_.texcoords};
+    IndexRange normal_range_{"normal", "normals (vn)", &outline_.normals};
 };
 
 // Loading through tinyobjloader ------------------------------------------------

@@ -5,8 +5,11 @@
 // every problem is reported as "FILE:LINE: what is wrong". Only `v` and `f`
 // statements matter; polygons become fans in file order (the triangle
 // (v0, v[k], v[k+1]) for k = 1..n-2); negative indices count back from the
-// last vertex defined; materials, normals, texture coordinates, groups are
-// ignored (a missing .mtl is not an error).
+// last vertex defined. Only positions are used: `vt` and `vn` statements are
+// checked (numbers, and every face index into them must exist) but not read;
+// materials, groups and the OBJ specification's other statements are
+// ignored (a missing .mtl is not an error); a statement that is not OBJ is
+// an error.
 #pragma once
 
 #include <filesystem>

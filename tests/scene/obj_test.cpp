@@ -317,6 +317,36 @@ TEST(ObjErrors, WrongNumberOfFields) {
     expect_bad(kSquare + "f 1 2\n", {"test.obj:5:", "at least 3 vertices", "has 2"});
 }
 
+TEST(ObjErrors, TextureAndNormalIndicesMustExist) {
+    const std::string one_vt = kSquare + "vt 0 0\n";
+    expect_bad(one_vt + "f 1/5 2/1 3/1\n",
+               {"test.obj:6:", "texture coordinate index 5 is out of range", "defines 1"});
+    expect_bad(kSquare + "f 1//9 2//9 3//9\n",
+               {"test.obj:5:", "normal index 9 is out of range", "defines 0"});
+    expect_bad(one_vt + "vn 0 0 1\nf 1/1/1 2/1/2 3/1/1\n", {"test.obj:7:", "normal index 2"});
+    expect_bad(one_vt + "f 1/-2 2/1 3/1\n", {"test.obj:6:", "-2", "before the first"});
+    expect_bad(one_vt + "f 1/0 2/1 3/1\n", {"test.obj:6:", "texture coordinate index 0"});
+    // Forward references are fine, as for positions.
+    EXPECT_EQ(parse(kSquare + "f 1/1 2/2 3/1\nvt 0 0\nvt 1 1\n").triangle_count(), 1u);
+}
+
+TEST(ObjErrors, TextureCoordinatesAndNormalsAreNumbers) {
+    expect_bad(kSquare + "vt abc 0\nf 1 2 3\n", {"test.obj:5:", "'abc' is not a number"});
+    expect_bad(kSquare + "vn 0 nan 1\nf 1 2 3\n", {"test.obj:5:", "'nan'", "finite"});
+    expect_bad(kSquare + "vn 0 0\nf 1 2 3\n", {"test.obj:5:", "normal", "3 numbers", "has 2"});
+    expect_bad(kSquare + "vt\nf 1 2 3\n", {"test.obj:5:", "1 to 3 numbers"});
+}
+
+TEST(ObjErrors, UnknownStatements) {
+    expect_bad(kSquare + "f 1 2 3\nfrobnicate 1 2\n",
+               {"test.obj:6:", "unknown statement 'frobnicate'"});
+    expect_bad("<html>\n", {"test.obj:1:", "unknown statement '<html>'"});
+    // The specification's others are known.
+    EXPECT_EQ(
+        parse(kSquare + "vp 0.5\ncstype bezier\ndeg 3\nend\nlod 1\nf 1 2 3\n").triangle_count(),
+        1u);
+}
+
 TEST(ObjErrors, ZeroIndex) {
     expect_bad(kSquare + "f 1 2 3\nf 0 1 2\n", {"test.obj:6:", "index 0", "start at 1"});
 }
