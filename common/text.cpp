@@ -58,13 +58,16 @@ bool looks_like_utf16(std::string_view bytes) {
         const auto b1 = static_cast<unsigned char>(bytes[1]);
         if ((b0 == 0xFF && b1 == 0xFE) || (b0 == 0xFE && b1 == 0xFF)) return true;
     }
-    // No mark: ASCII in UTF-16 has a NUL in every other byte.
+    // No mark: ASCII in UTF-16 has a NUL in every other byte, and the bytes
+    // between are mostly not NUL (all NULs, /dev/zero, are binary).
     std::size_t nul_even = 0, nul_odd = 0;
     const std::size_t n = std::min<std::size_t>(bytes.size(), 4096);
     for (std::size_t i = 0; i < n; ++i) {
         if (bytes[i] == '\0') (i % 2 == 0 ? nul_even : nul_odd)++;
     }
-    return n >= 4 && (nul_even * 2 >= n * 9 / 10 || nul_odd * 2 >= n * 9 / 10);
+    const auto most = [n](std::size_t nuls) { return nuls * 2 >= n * 9 / 10; };
+    const auto few = [n](std::size_t nuls) { return nuls * 2 <= n / 10; };
+    return n >= 4 && ((most(nul_even) && few(nul_odd)) || (most(nul_odd) && few(nul_even)));
 }
 
 }  // namespace

@@ -229,6 +229,12 @@ TEST(ObjErrors, EndlessDevicesEndInAnError) {
     }
 }
 
+TEST(ObjErrors, AllNulBytesAreBinaryNotUtf16) {
+    expect_bad(std::string(4096, '\0'), {"test.obj:1:", "binary data"});
+    expect_error([] { (void)load_obj("/dev/zero"); }, ErrorKind::kBadInput,
+                 {"/dev/zero", "binary data"});
+}
+
 TEST(ObjErrors, EmptyFile) { expect_bad("", {"test.obj", "empty"}); }
 
 TEST(ObjErrors, Utf16WithAndWithoutByteOrderMark) {
