@@ -35,6 +35,9 @@ int run_gen_rooms(const GenOptions& o) {
     views_path.replace_extension(".views");
     check_output_path(obj_path);
     check_output_path(views_path);
+    // A views name that is a link to the scene's would lose one of them.
+    const NamedPath outputs[] = {{"-o", obj_path}, {"the views file", views_path}};
+    check_distinct_files(outputs, {});
 
     scene::RoomsConfig config;
     config.rooms_x = nx;
@@ -51,9 +54,9 @@ int run_gen_rooms(const GenOptions& o) {
     const std::string views =
         scene::format_views(rooms.views, header + "\npx py pz dx dy dz ux uy uz fovy");
     const std::string obj = scene::format_obj(rooms.scene, header);
-    const OutputFile outputs[] = {{views_path, std::as_bytes(std::span(views))},
-                                  {obj_path, std::as_bytes(std::span(obj))}};
-    write_files_atomic(outputs);
+    const OutputFile files[] = {{views_path, std::as_bytes(std::span(views))},
+                                {obj_path, std::as_bytes(std::span(obj))}};
+    write_files_atomic(files);
     std::printf("rooms: %u triangles, %zu vertices, %zu views, hash %s\n",
                 rooms.scene.triangle_count(), rooms.scene.positions().size(), rooms.views.size(),
                 scene::hash_hex(rooms.scene.hash()).c_str());

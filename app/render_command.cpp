@@ -11,12 +11,12 @@
 #include <optional>
 
 #include "app/cli.h"
+#include "common/error.h"
+#include "common/file_io.h"
 #include "raster/renderer.h"
 #include "raster/soft_renderer.h"
 #include "raster/view.h"
 #include "scene/camera.h"
-#include "common/error.h"
-#include "common/file_io.h"
 #include "scene/obj.h"
 #include "scene/views.h"
 #include "tracer/accelerator.h"
@@ -109,22 +109,9 @@ int run_render(const RenderOptions& o, CLI::App& command) {
     check_output_path(o.output);
     if (!o.ids_out.empty()) check_output_path(o.ids_out);
     // An output over an input, or both outputs on one file, loses data.
-    const auto same_file = [](const std::string& a, const std::string& b) {
-        if (a.empty() || b.empty()) return false;
-        std::error_code ea, eb;
-        const auto ca = std::filesystem::weakly_canonical(a, ea);
-        const auto cb = std::filesystem::weakly_canonical(b, eb);
-        return !ea && !eb && ca == cb;
-    };
-    for (const auto& [option, path] : {std::pair{"-o", o.output}, {"--ids-out", o.ids_out}}) {
-        if (same_file(path, o.scene))
-            throw_bad_input(option, "would overwrite the scene " + o.scene);
-        if (same_file(path, o.views))
-            throw_bad_input(option, "would overwrite the views " + o.views);
-    }
-    if (same_file(o.output, o.ids_out)) {
-        throw_bad_input("--ids-out", "is the same file as -o: " + o.output);
-    }
+    const NamedPath outputs[] = {{"-o", o.output}, {"--ids-out", o.ids_out}};
+    const NamedPath inputs[] = {{"the scene", o.scene}, {"the views", o.views}};
+    check_distinct_files(outputs, inputs);
 
     const auto load_start = std::chrono::steady_clock::now();
     const scene::Scene scene = scene::load_obj(o.scene);
@@ -217,9 +204,9 @@ int run_render(const RenderOptions& o, CLI::App& command) {
     // Both outputs or neither (the ids little-endian uint32, the machine's
     // order: scene.cpp asserts it).
     const std::vector<std::byte> png = tracer::encode_png(image);
-    std::vector<OutputFile> outputs = {{o.output, png}};
-    if (!o.ids_out.empty()) outputs.push_back({o.ids_out, std::as_bytes(std::span(primary.ids))});
-    write_files_atomic(outputs);
+    std::vector<OutputFile> files = {{o.output, png}};
+    if (!o.ids_out.empty()) files.push_back({o.ids_out, std::as_bytes(std::span(primary.ids))});
+    write_files_atomic(files);
     return 0;
 }
 
@@ -252,7 +239,10 @@ Subcommand add_render_command(CLI::App& app) {
                   "triangle tests per pixel")
         ->check(CLI::IsMember({"shade", "ids", "cost"}))
         ->capture_default_str();
-    c->add_option("-o,--output", options->output, "Output PNG")->required();
+    c->add_option("-o,--output", options->output,
+                  "Output PNG (a symbolic link's target is replaced; a device or FIFO is "
+                  "written in place)")
+        ->required();
     c->add_option("--ids-out", options->ids_out,
                   "Also write the item image: W*H little-endian uint32, rows top to bottom, "
                   "0xFFFFFFFF where the ray missed");

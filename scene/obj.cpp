@@ -342,7 +342,7 @@ Scene parse_obj(std::string_view bytes, const std::string& source) {
 }
 
 Scene load_obj(const std::filesystem::path& path) {
-    return parse_obj(read_file(path), path.string());
+    return parse_obj(read_text_file(path), path.string());
 }
 
 namespace {

@@ -92,7 +92,7 @@ std::vector<Viewpoint> parse_views(std::string_view bytes, const std::string& so
 }
 
 std::vector<Viewpoint> load_views(const std::filesystem::path& path) {
-    return parse_views(read_file(path), path.string());
+    return parse_views(read_text_file(path), path.string());
 }
 
 namespace {

@@ -1,14 +1,21 @@
 // The rc5d-cpu command as a process: exit codes, one-line messages that name
 // the input, no output file left behind on failure, and outputs that match
 // their definitions.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "test_support.h"
@@ -329,6 +336,219 @@ TEST_F(Cli, GenIsDeterministic) {
     const std::string other = dir_ / "other.obj";
     ASSERT_EQ(run({"gen", "rooms", "--rooms", "2x2", "--seed", "4", "-o", other}).exit_code, 0);
     EXPECT_NE(slurp(other), slurp(scene_));
+}
+
+// Outputs that are not plain files -----------------------------------------------
+
+bool is_char_device(const std::string& path) {
+    struct stat st {};
+    return ::lstat(path.c_str(), &st) == 0 && S_ISCHR(st.st_mode);
+}
+
+TEST_F(Cli, DevNullStaysADevice) {
+    // As root, the rename of the temporary once replaced /dev/null with a
+    // regular file.
+    ASSERT_TRUE(is_char_device("/dev/null"));
+    const RunResult r = run({"render", scene_, "--views", views_, "--size", "8x8", "-o",
+                             dir_ / "a.png", "--ids-out", "/dev/null"});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(is_char_device("/dev/null"));
+    const RunResult png =
+        run({"render", scene_, "--views", views_, "--size", "8x8", "-o", "/dev/null"});
+    EXPECT_EQ(png.exit_code, 0) << png.err;
+    EXPECT_TRUE(is_char_device("/dev/null"));
+    // Nothing left in /dev.
+    for (const auto& e : std::filesystem::directory_iterator("/dev")) {
+        EXPECT_EQ(e.path().filename().string().rfind(".rc5d-", 0), std::string::npos) << e.path();
+    }
+}
+
+TEST_F(Cli, AFifoOutputIsWrittenThrough) {
+    const std::string fifo = dir_ / "image.fifo";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    std::string received;
+    std::thread reader([&] { received = slurp(fifo); });
+    const RunResult r = run({"render", scene_, "--views", views_, "--size", "16x12", "-o", fifo});
+    reader.join();
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    ASSERT_GT(received.size(), 8u);
+    EXPECT_EQ(received.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+    struct stat st {};
+    ASSERT_EQ(::lstat(fifo.c_str(), &st), 0);
+    EXPECT_TRUE(S_ISFIFO(st.st_mode));
+    // The same bytes as a file gets.
+    ASSERT_EQ(run({"render", scene_, "--views", views_, "--size", "16x12", "-o", dir_ / "ref.png"})
+                  .exit_code,
+              0);
+    EXPECT_EQ(received, slurp(dir_ / "ref.png"));
+}
+
+TEST_F(Cli, ASymlinkOutputStaysALinkAndItsTargetGetsTheContent) {
+    std::filesystem::create_directory(dir_ / "real");
+    // A link to a file not there yet, and one to an older file, relative.
+    std::filesystem::create_symlink("real/new.png", dir_ / "new-link.png");
+    write("real/old.ids", "older");
+    std::filesystem::create_symlink("real/old.ids", dir_ / "old-link.ids");
+    const RunResult r = run({"render", scene_, "--views", views_, "--size", "16x12", "-o",
+                             dir_ / "new-link.png", "--ids-out", dir_ / "old-link.ids"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(std::filesystem::is_symlink(dir_ / "new-link.png"));
+    EXPECT_TRUE(std::filesystem::is_symlink(dir_ / "old-link.ids"));
+    EXPECT_EQ(std::filesystem::read_symlink(dir_ / "new-link.png"), "real/new.png");
+    EXPECT_EQ(slurp(dir_ / "real/new.png").substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+    EXPECT_EQ(slurp(dir_ / "real/old.ids").size(), 16u * 12u * 4u);
+    // The temporaries went beside the targets, and were renamed.
+    EXPECT_EQ(listing(dir_ / "real"), (std::vector<std::string>{"new.png", "old.ids"}));
+}
+
+// Two names for one file -------------------------------------------------------
+
+TEST_F(Cli, TwoNamesForOneFileAreTheSameOutput) {
+    const std::string png = dir_ / "x.png";
+    std::filesystem::create_directory(dir_ / "sub");
+    std::filesystem::create_symlink("x.png", dir_ / "link.png");
+    const std::filesystem::path cwd = std::filesystem::current_path();
+    std::filesystem::current_path(dir_.path());
+    const std::string here_sub = "sub/../x.png";
+    // Relative, through ./ and ../, absolute, and through a link; none of
+    // them exists yet.
+    for (const std::string& other :
+         {std::string("./x.png"), here_sub, png, (dir_ / "link.png").string()}) {
+        expect_failure(run({"render", scene_, "--views", views_, "--size", "8x8", "-o", "x.png",
+                            "--ids-out", other}),
+                       2, {"--ids-out", "same file", other});
+    }
+    // An output through a link to an input.
+    std::filesystem::create_symlink(scene_, dir_ / "scene-link.png");
+    expect_failure(run({"render", scene_, "--views", views_, "-o", "scene-link.png"}), 2,
+                   {"-o", "overwrite the scene"});
+    expect_failure(
+        run({"render", scene_, "--views", views_, "-o", "a.png", "--ids-out", "./rooms.views"}), 2,
+        {"--ids-out", "overwrite the views"});
+    // gen: a views name that is a link to the scene's name.
+    std::filesystem::create_symlink("g.obj", dir_ / "g.views");
+    expect_failure(run({"gen", "rooms", "--rooms", "1x1", "-o", "g.obj"}), 2,
+                   {"g.views", "same file", "g.obj"});
+    std::filesystem::current_path(cwd);
+    EXPECT_EQ(listing(dir_.path()),
+              (std::vector<std::string>{"g.views", "link.png", "rooms.obj", "rooms.views",
+                                        "scene-link.png", "sub"}));
+}
+
+// Signals ------------------------------------------------------------------------
+
+// Starts the program with `args` (stdout and stderr to /dev/null) and returns
+// its pid; SIGINT and SIGTERM are at their default action in it whatever the
+// test runner set.
+pid_t spawn(const std::vector<std::string>& args) {
+    std::vector<std::string> storage = {RC5D_CPU_EXE};
+    storage.insert(storage.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& a : storage) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        ::signal(SIGINT, SIG_DFL);
+        ::signal(SIGTERM, SIG_DFL);
+        const int null = ::open("/dev/null", O_RDWR);
+        ::dup2(null, 0);
+        ::dup2(null, 1);
+        ::dup2(null, 2);
+        ::execv(argv[0], argv.data());
+        ::_exit(127);
+    }
+    return pid;
+}
+
+bool has_temporary(const std::filesystem::path& dir) {
+    const std::vector<std::string> names = listing(dir);
+    return std::any_of(names.begin(), names.end(), [](const std::string& n) {
+        return n.size() > 4 && n.compare(n.size() - 4, 4, ".tmp") == 0;
+    });
+}
+
+// Waits for a temporary in `dir`, stops the process with `signal`, and
+// checks that it ended by that signal with no temporary left.
+void stop_once_a_temporary_exists(pid_t pid, int signal, const std::filesystem::path& dir) {
+    ASSERT_GT(pid, 0);
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (!has_temporary(dir) && std::chrono::steady_clock::now() < deadline) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    const bool seen = has_temporary(dir);
+    ::kill(pid, signal);
+    int status = 0;
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    ASSERT_TRUE(seen) << "no temporary file appeared";
+    ASSERT_TRUE(WIFSIGNALED(status)) << "exit status " << status;
+    EXPECT_EQ(WTERMSIG(status), signal);
+    EXPECT_FALSE(has_temporary(dir));
+}
+
+TEST_F(Cli, AStopSignalRemovesTheTemporaries) {
+    // Outputs are written as temporaries first, then those in place: an
+    // --ids-out FIFO that nobody reads holds the run there, with the PNG's
+    // temporary complete on disk, for as long as the test needs.
+    const std::string fifo = dir_ / "ids.fifo";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    stop_once_a_temporary_exists(spawn({"render", scene_, "--views", views_, "--size", "300x300",
+                                        "-o", dir_ / "a.png", "--ids-out", fifo}),
+                                 SIGTERM, dir_.path());
+    EXPECT_FALSE(std::filesystem::exists(dir_ / "a.png"));
+    // gen writes its scene's temporary, then the views FIFO.
+    TempDir gen_dir;
+    ASSERT_EQ(::mkfifo((gen_dir / "g.views").c_str(), 0600), 0);
+    stop_once_a_temporary_exists(spawn({"gen", "rooms", "--rooms", "2x2", "-o", gen_dir / "g.obj"}),
+                                 SIGINT, gen_dir.path());
+    EXPECT_EQ(listing(gen_dir.path()), (std::vector<std::string>{"g.views"}));
+}
+
+// Inputs that are pipes ------------------------------------------------------------
+
+TEST_F(Cli, AFifoInputWithNoWriterIsAnErrorNotAHang) {
+    const std::string fifo = dir_ / "nobody.fifo";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    const std::string png = dir_ / "a.png";
+    const auto start = std::chrono::steady_clock::now();
+    expect_failure(run({"render", fifo, "--views", views_, "-o", png}), 2, {fifo, "FIFO"});
+    expect_failure(run({"render", scene_, "--views", fifo, "-o", png}), 2, {fifo, "FIFO"});
+    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(30));
+    EXPECT_FALSE(std::filesystem::exists(png));
+}
+
+TEST_F(Cli, APipeWithAWriterIsRead) {
+    // As <(cat rooms.obj) passes it: /dev/fd/N of a pipe that a writer holds.
+    int fds[2];
+    ASSERT_EQ(::pipe(fds), 0);
+    ASSERT_EQ(::fcntl(fds[1], F_SETFD, FD_CLOEXEC), 0);  // the program holds no write end
+    const std::string scene = slurp(scene_);
+    std::thread writer([&] {
+        std::size_t done = 0;
+        while (done < scene.size()) {
+            const ssize_t n = ::write(fds[1], scene.data() + done, scene.size() - done);
+            if (n <= 0) break;
+            done += static_cast<std::size_t>(n);
+        }
+        ::close(fds[1]);
+    });
+    const RunResult r = run({"render", "/dev/fd/" + std::to_string(fds[0]), "--views", views_,
+                             "--size", "8x8", "-o", dir_ / "a.png"});
+    writer.join();
+    ::close(fds[0]);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_TRUE(std::filesystem::exists(dir_ / "a.png"));
+}
+
+TEST_F(Cli, AnOutputNameTooLongIsBadUsage) {
+    // 256 bytes, one past the usual limit: the user's input, so exit 2 (the
+    // rename failed with exit 1).
+    const std::string name = std::string(252, 'a') + ".png";
+    expect_failure(run({"render", scene_, "--views", views_, "--size", "8x8", "-o", dir_ / name}),
+                   2, {"file name", "255"});
+    expect_failure(run({"render", scene_, "--views", views_, "--size", "8x8", "-o",
+                        dir_ / "rooms.obj" / "a.png"}),
+                   2, {"rooms.obj", "not a folder"});
+    EXPECT_EQ(listing(dir_.path()), (std::vector<std::string>{"rooms.obj", "rooms.views"}));
 }
 
 }  // namespace

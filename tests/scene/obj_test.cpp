@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -16,8 +17,9 @@
 #include <unistd.h>
 
 #include "common/error.h"
-#include "scene/obj.h"
+#include "common/file_io.h"
 #include "common/random.h"
+#include "scene/obj.h"
 #include "test_support.h"
 
 namespace rc5d::scene {
@@ -229,10 +231,60 @@ TEST(ObjErrors, EndlessDevicesEndInAnError) {
     }
 }
 
+TEST(ObjLoad, FromAPipeWhoseWriterComesLater) {
+    // The reader first (rc5d-cpu render p & cat s.obj > p): it waits for
+    // the writer a while.
+    rc5d::testing::TempDir dir;
+    const auto path = dir / "later.pipe";
+    ASSERT_EQ(::mkfifo(path.c_str(), 0600), 0);
+    std::thread writer([&] {
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
+        std::ofstream(path, std::ios::binary) << kSquare << "f 1 2 3\n";
+    });
+    const Scene s = load_obj(path);
+    writer.join();
+    EXPECT_EQ(s.triangle_count(), 1u);
+}
+
+TEST(ObjErrors, AFifoWithNoWriterIsAnErrorNotAHang) {
+    rc5d::testing::TempDir dir;
+    const auto path = dir / "nobody.pipe";
+    ASSERT_EQ(::mkfifo(path.c_str(), 0600), 0);
+    const auto start = std::chrono::steady_clock::now();
+    expect_error([&] { (void)load_obj(path); }, ErrorKind::kBadInput,
+                 {path.string(), "FIFO", "no program writes"});
+    const auto waited = std::chrono::steady_clock::now() - start;
+    EXPECT_GE(waited, kPipeWriterWait);
+    EXPECT_LT(waited, kPipeWriterWait + std::chrono::seconds(10));
+}
+
 TEST(ObjErrors, AllNulBytesAreBinaryNotUtf16) {
     expect_bad(std::string(4096, '\0'), {"test.obj:1:", "binary data"});
     expect_error([] { (void)load_obj("/dev/zero"); }, ErrorKind::kBadInput,
                  {"/dev/zero", "binary data"});
+}
+
+TEST(ObjErrors, ProcFilesAreReadToTheEnd) {
+    // /proc files say their size is 0; they read as text all the same.
+    const std::string status = read_file("/proc/self/status");
+    EXPECT_EQ(status.rfind("Name:", 0), 0u) << status.substr(0, 40);
+    EXPECT_NE(status.find("\nPid:"), std::string::npos);
+    const std::string message =
+        expect_error([] { (void)load_obj("/proc/self/status"); }, ErrorKind::kBadInput,
+                     {"/proc/self/status:1:", "unknown statement 'Name:'"});
+    EXPECT_EQ(message.find("empty"), std::string::npos) << message;
+}
+
+TEST(ObjErrors, AnInputBeyondTheLimitIsRefused) {
+    // Not a hang nor all of memory: /dev/zero stops at the limit.
+    expect_error([] { (void)read_file("/dev/zero", 1 << 20); }, ErrorKind::kBadInput,
+                 {"/dev/zero", "larger than the 1048576 bytes"});
+    rc5d::testing::TempDir dir;
+    std::ofstream(dir / "big.obj", std::ios::binary) << std::string(5000, '#');
+    expect_error([&] { (void)read_file(dir / "big.obj", 4096); }, ErrorKind::kBadInput,
+                 {"big.obj", "larger than"});
+    EXPECT_EQ(read_file(dir / "big.obj", 5000).size(), 5000u);
+    EXPECT_EQ(kMaxInputBytes, std::uint64_t{4} << 30);
 }
 
 TEST(ObjErrors, EmptyFile) { expect_bad("", {"test.obj", "empty"}); }
