@@ -5,6 +5,8 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <string>
+#include <vector>
 
 #include "common/error.h"
 #include "common/text.h"
@@ -54,21 +56,130 @@ CLI::Validator decimal_in(std::uint64_t lo, std::uint64_t hi) {
         "");
 }
 
-std::pair<int, int> parse_size(std::string_view text, std::string_view option, int max) {
+std::pair<int, int> parse_size(std::string_view text, std::string_view option, int max,
+                               std::string_view example, std::string_view limit_note) {
+    const std::string form = "expected WIDTHxHEIGHT such as " + std::string(example) + ", not ";
     const std::size_t x = text.find_first_of("xX");
-    if (x == std::string_view::npos) {
-        throw_bad_input(option, "expected WIDTHxHEIGHT such as 640x480, not " + text::quote(text));
-    }
+    if (x == std::string_view::npos) throw_bad_input(option, form + text::quote(text));
     const std::optional<std::int64_t> w = text::parse_int(text.substr(0, x));
     const std::optional<std::int64_t> h = text::parse_int(text.substr(x + 1));
-    if (!w || !h) {
-        throw_bad_input(option, "expected WIDTHxHEIGHT such as 640x480, not " + text::quote(text));
-    }
+    if (!w || !h) throw_bad_input(option, form + text::quote(text));
     if (*w < 1 || *h < 1 || *w > max || *h > max) {
-        throw_bad_input(option, "width and height must be between 1 and " + std::to_string(max) +
-                                    ", not " + text::quote(text));
+        std::string range = "width and height must be between 1 and " + std::to_string(max);
+        if (!limit_note.empty()) range += " " + std::string(limit_note);
+        throw_bad_input(option, range + ", not " + text::quote(text));
     }
     return {static_cast<int>(*w), static_cast<int>(*h)};
+}
+
+CLI::Validator one_of(std::vector<std::string> choices) {
+    std::string list;
+    for (const std::string& c : choices) list += (list.empty() ? "" : ", ") + c;
+    return CLI::Validator(
+        [choices = std::move(choices), list](std::string& text) -> std::string {
+            for (const std::string& c : choices) {
+                if (text == c) return {};
+            }
+            return "must be one of " + list + ", not " + text::quote(text);
+        },
+        "");
+}
+
+CLI::Validator finite_number() {
+    return CLI::Validator(
+        [](std::string& text) -> std::string {
+            const std::optional<double> value = text::parse_double(text);
+            if (!value || !std::isfinite(*value)) {
+                return "expected a finite number, not " + text::quote(text);
+            }
+            return {};
+        },
+        "");
+}
+
+namespace {
+
+// What CLI11 put after "NAME: " in its message, or the whole message.
+std::pair<std::string, std::string> split_name(const std::string& message) {
+    const std::size_t colon = message.find(": ");
+    if (colon == std::string::npos) return {"", message};
+    return {message.substr(0, colon), message.substr(colon + 2)};
+}
+
+std::string lower_first(std::string text) {
+    if (!text.empty() && text[0] >= 'A' && text[0] <= 'Z') text[0] = char(text[0] - 'A' + 'a');
+    return text;
+}
+
+std::string subcommand_names(const CLI::App& app) {
+    std::string names;
+    for (const CLI::App* sub : app.get_subcommands({})) {
+        names += (names.empty() ? "" : ", ") + sub->get_name();
+    }
+    return names;
+}
+
+// "unknown option '--bogus'", "unexpected argument 'x'".
+std::string describe_extras(const std::vector<std::string>& extras) {
+    std::string options, arguments;
+    for (const std::string& e : extras) {
+        std::string& list = !e.empty() && e[0] == '-' ? options : arguments;
+        list += (list.empty() ? "" : ", ") + text::quote(e);
+    }
+    std::string out;
+    if (!options.empty()) out = "unknown option " + options;
+    if (!arguments.empty()) {
+        out += (out.empty() ? "" : "; ") + std::string("unexpected argument ") + arguments;
+    }
+    return out;
+}
+
+}  // namespace
+
+std::string describe_parse_error(const CLI::ParseError& error, const CLI::App& deepest) {
+    const std::string message = error.what();
+    const std::vector<std::string> extras = deepest.remaining();
+    if (dynamic_cast<const CLI::RequiredError*>(&error) != nullptr) {
+        if (deepest.get_require_subcommand_min() > 0 && deepest.get_subcommands().empty()) {
+            const std::string names = subcommand_names(deepest);
+            if (!extras.empty() && extras[0][0] != '-') {
+                return "unknown subcommand " + text::quote(extras[0]) + ": choose one of " + names;
+            }
+            if (!extras.empty()) {
+                return describe_extras(extras) + "; a subcommand comes first: one of " + names;
+            }
+            return "a subcommand is required: one of " + names;
+        }
+        for (const CLI::Option* option : deepest.get_options()) {
+            if (option->get_required() && option->count() == 0) {
+                return option->get_name(false, true) +
+                       " is required: " + lower_first(option->get_description());
+            }
+        }
+        return lower_first(message);
+    }
+    if (dynamic_cast<const CLI::ExtrasError*>(&error) != nullptr && !extras.empty()) {
+        return describe_extras(extras);
+    }
+    const auto [name, rest] = split_name(message);
+    const CLI::Option* option = name.empty() ? nullptr : deepest.get_option_no_throw(name);
+    if (dynamic_cast<const CLI::ArgumentMismatch*>(&error) != nullptr && option != nullptr) {
+        if (option->count() > 1) {
+            return name + ": given " + std::to_string(option->count()) + " times; give it once";
+        }
+        return name + ": needs a value";
+    }
+    if (dynamic_cast<const CLI::ConversionError*>(&error) != nullptr) {
+        // "Could not convert: NAME = VALUE"; our typed options have transforms
+        // that take only what converts, so this is a flag given a value.
+        const std::size_t equals = message.find(" = ");
+        const std::size_t colon = message.find(": ");
+        if (equals != std::string::npos && colon != std::string::npos && colon < equals) {
+            const std::string flag = message.substr(colon + 2, equals - colon - 2);
+            return flag + ": takes no value, not " + text::quote(message.substr(equals + 3));
+        }
+    }
+    return lower_first(message);
 }
 
 Progress::Progress(std::string label)

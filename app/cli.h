@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <glm/vec3.hpp>
@@ -23,9 +24,27 @@ namespace rc5d::app {
 // reads "010" as octal 8 and "0x8" as hex, and wraps "-1" to 2^64 - 1 for
 // an unsigned option, silently.
 [[nodiscard]] CLI::Validator decimal_in(std::uint64_t lo, std::uint64_t hi);
-// "WxH" with 1 <= W, H <= `max`; throws kBadInput naming `option`.
+// The largest image side the ray shooters render (the rasteriser's is
+// raster::kMaxViewportSize).
+inline constexpr int kMaxImageSide = 16384;
+
+// "WxH" with 1 <= W, H <= `max`; throws kBadInput naming `option`, with
+// `example` as the form expected ("640x480") and `limit_note` after the
+// range where the limit depends on other options.
 [[nodiscard]] std::pair<int, int> parse_size(std::string_view text, std::string_view option,
-                                             int max = 16384);
+                                             int max, std::string_view example,
+                                             std::string_view limit_note = {});
+// A CLI11 check that the value is one of `choices`, in our words.
+[[nodiscard]] CLI::Validator one_of(std::vector<std::string> choices);
+// A CLI11 transform for a floating-point option: one finite number, in
+// the words of our other messages (CLI11's own is "Could not convert").
+[[nodiscard]] CLI::Validator finite_number();
+
+// The one-line message for an error CLI11 found in the command line, in
+// the project's words (lower case, naming the option and what is allowed).
+// `deepest` is the deepest (sub)command that was parsed.
+[[nodiscard]] std::string describe_parse_error(const CLI::ParseError& error,
+                                               const CLI::App& deepest);
 
 // Progress on stderr, only when stderr is a terminal: "label 42% (time left)".
 // Safe to call from many threads; redraws at most a few times a second.

@@ -23,7 +23,7 @@ struct GenOptions {
 };
 
 int run_gen_rooms(const GenOptions& o) {
-    const auto [nx, ny] = parse_size(o.rooms, "--rooms", 64);
+    const auto [nx, ny] = parse_size(o.rooms, "--rooms", scene::kMaxRoomsPerSide, "4x4");
     std::filesystem::path obj_path(o.output);
     if (obj_path.extension() != ".obj") {
         throw_bad_input("-o",
@@ -74,15 +74,19 @@ Subcommand add_gen_command(CLI::App& app) {
         "rooms",
         "A grid of furnished rooms joined by doorways: heavily occluded, like the "
         "paper's roomsbig");
-    rooms->add_option("--rooms", options->rooms, "Rooms along X and Y, NxM (1..64 each)")
+    rooms
+        ->add_option(
+            "--rooms", options->rooms,
+            "Rooms along X and Y, NxM (1.." + std::to_string(scene::kMaxRoomsPerSide) + " each)")
         ->capture_default_str();
     rooms->add_option("--seed", options->seed, "Seed of doorways, furniture and views")
         ->transform(decimal_in(0, std::numeric_limits<std::uint64_t>::max()))
         ->capture_default_str();
     rooms
         ->add_option("--detail", options->detail,
-                     "Tessellation of curved objects, 1 (coarse) .. 8 (fine)")
-        ->transform(decimal_in(0, std::numeric_limits<int>::max()))
+                     "Tessellation of curved objects, " + std::to_string(scene::kMinDetail) +
+                         " (coarse) .. " + std::to_string(scene::kMaxDetail) + " (fine)")
+        ->transform(decimal_in(scene::kMinDetail, scene::kMaxDetail))
         ->capture_default_str();
     rooms
         ->add_option("-o,--output", options->output,

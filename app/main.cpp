@@ -1,6 +1,7 @@
 // rc5d-cpu: the command line (DESIGN.md, "The command line (contract)").
 // Exit codes: 0 success, 2 bad usage or bad input (one line on stderr naming
 // the input), 1 any other failure.
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -25,9 +26,13 @@ std::string one_line(std::string text) {
     return text;
 }
 
-}  // namespace
+// The deepest (sub)command the command line chose.
+const CLI::App& deepest_parsed(const CLI::App& app) {
+    for (const CLI::App* sub : app.get_subcommands()) return deepest_parsed(*sub);
+    return app;
+}
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
     CLI::App app(
         "rc5d-cpu: ray shooting through a 5D ray-space visibility preprocess "
         "(Sharpe et al. 2003), on the CPU",
@@ -36,62 +41,59 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", std::string("rc5d-cpu ") + rc5d::kVersionString);
     std::vector<rc5d::app::Subcommand> commands = {rc5d::app::add_render_command(app),
                                                    rc5d::app::add_gen_command(app)};
-    const char* chosen = "rc5d-cpu";
-    if (argc > 1 && argv[1][0] != '-') {
-        bool known = false;
-        std::string names;
-        for (const auto& c : commands) {
-            known = known || c.command->get_name() == argv[1];
-            names += (names.empty() ? "" : ", ") + c.command->get_name();
-        }
-        if (!known) {
-            std::fprintf(stderr, "rc5d-cpu: unknown subcommand '%s' (choose one of %s)\n", argv[1],
-                         names.c_str());
-            return kExitBadInput;
-        }
-    }
+    std::string chosen = "rc5d-cpu";
     try {
         app.parse(argc, argv);
+        for (const CLI::App* a = &app; !a->get_subcommands().empty();) {
+            a = a->get_subcommands().front();
+            chosen += " " + a->get_name();
+        }
         for (const auto& c : commands) {
-            if (c.command->parsed()) {
-                chosen = c.command->get_name().c_str();
-                return c.run();
-            }
+            if (c.command->parsed()) return c.run();
         }
         return kExitBadInput;
     } catch (const CLI::CallForHelp&) {
-        for (const auto& c : commands) {
-            if (c.command->parsed()) {
-                // The deepest parsed subcommand's own help.
-                const CLI::App* deepest = c.command;
-                for (const CLI::App* sub : c.command->get_subcommands()) {
-                    if (sub->parsed()) deepest = sub;
-                }
-                std::fputs(deepest->help().c_str(), stdout);
-                return 0;
-            }
-        }
-        std::fputs(app.help().c_str(), stdout);
+        std::fputs(deepest_parsed(app).help().c_str(), stdout);
         return 0;
     } catch (const CLI::CallForVersion&) {
         std::printf("rc5d-cpu %s\n", rc5d::kVersionString);
         return 0;
     } catch (const CLI::ParseError& e) {
         std::string where = "rc5d-cpu";
-        for (const auto& c : commands) {
-            if (c.command->parsed()) where += " " + c.command->get_name();
+        for (const CLI::App* a = &app; !a->get_subcommands().empty();) {
+            a = a->get_subcommands().front();
+            where += " " + a->get_name();
         }
-        std::fprintf(stderr, "%s: %s (see %s --help)\n", where.c_str(), one_line(e.what()).c_str(),
+        const std::string what = rc5d::app::describe_parse_error(e, deepest_parsed(app));
+        std::fprintf(stderr, "%s: %s (see %s --help)\n", where.c_str(), one_line(what).c_str(),
                      where.c_str());
         return kExitBadInput;
     } catch (const rc5d::Error& e) {
-        std::fprintf(stderr, "rc5d-cpu %s: %s\n", chosen, one_line(e.what()).c_str());
+        std::fprintf(stderr, "%s: %s\n", chosen.c_str(), one_line(e.what()).c_str());
         return e.kind() == rc5d::ErrorKind::kBadInput ? kExitBadInput : kExitFailure;
     } catch (const std::bad_alloc&) {
-        std::fprintf(stderr, "rc5d-cpu %s: out of memory\n", chosen);
+        std::fprintf(stderr, "%s: out of memory\n", chosen.c_str());
         return kExitFailure;
     } catch (const std::exception& e) {
-        std::fprintf(stderr, "rc5d-cpu %s: %s\n", chosen, one_line(e.what()).c_str());
+        std::fprintf(stderr, "%s: %s\n", chosen.c_str(), one_line(e.what()).c_str());
         return kExitFailure;
     }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    const int code = run(argc, argv);
+    // What went to stdout (--info, --help, a report) counts as output too: a
+    // write that failed (a full disk, /dev/full, a closed descriptor) is a
+    // failure, not a silent success.
+    errno = 0;
+    const bool flushed = std::fflush(stdout) == 0;
+    const int error = errno;
+    if (!flushed || std::ferror(stdout) != 0) {
+        std::fprintf(stderr, "rc5d-cpu: cannot write to standard output: %s\n",
+                     error != 0 ? std::strerror(error) : "write error");
+        return code == 0 ? kExitFailure : code;
+    }
+    return code;
 }

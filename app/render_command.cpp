@@ -91,11 +91,15 @@ int run_render(const RenderOptions& o, CLI::App& command) {
         threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(o.threads));
     }
     // Everything that can be checked cheaply is checked before the work.
-    const auto [width, height] = parse_size(o.size, "--size");
+    const bool use_raster = o.accel == "raster";
+    // The rasteriser's viewport has a smaller limit than the rays' image.
+    const auto [width, height] = use_raster
+                                     ? parse_size(o.size, "--size", raster::kMaxViewportSize,
+                                                  "640x480", "with --accel raster")
+                                     : parse_size(o.size, "--size", kMaxImageSide, "640x480");
     if (command.count("--fovy") > 0 && command.count("--eye") == 0) {
         throw_bad_input("--fovy", "applies to --eye only; a views file has its own");
     }
-    const bool use_raster = o.accel == "raster";
     if (use_raster && o.mode == "cost") {
         throw_bad_input("--mode cost", "counts triangle tests of rays: use --accel naive or bvh");
     }
@@ -219,10 +223,10 @@ Subcommand add_render_command(CLI::App& app) {
     c->add_option("--accel", options->accel,
                   "naive (every triangle for every ray), bvh, or raster (the item-buffer "
                   "rasteriser, see --backend)")
-        ->check(CLI::IsMember({"naive", "bvh", "raster"}))
+        ->check(one_of({"naive", "bvh", "raster"}))
         ->capture_default_str();
     c->add_option("--backend", options->backend, "Rasteriser for --accel raster: soft or osmesa")
-        ->check(CLI::IsMember({"soft", "osmesa"}))
+        ->check(one_of({"soft", "osmesa"}))
         ->capture_default_str();
     c->add_option("--views", options->views, "Views file (px py pz dx dy dz ux uy uz fovy a line)");
     c->add_option("--view", options->view_index, "Which view of the file, from 0")
@@ -231,13 +235,18 @@ Subcommand add_render_command(CLI::App& app) {
     c->add_option("--eye", options->eye, "Eye position x,y,z (instead of --views)");
     c->add_option("--dir", options->dir, "View direction x,y,z");
     c->add_option("--up", options->up, "Up vector x,y,z");
-    c->add_option("--fovy", options->fovy, "Vertical field of view in degrees, with --eye")
+    c->add_option("--fovy", options->fovy,
+                  "Vertical field of view in degrees, with --eye (between 0 and 180)")
+        ->transform(finite_number())
         ->capture_default_str();
-    c->add_option("--size", options->size, "Image size WIDTHxHEIGHT")->capture_default_str();
+    c->add_option("--size", options->size,
+                  "Image size WIDTHxHEIGHT, each side 1.." + std::to_string(kMaxImageSide) +
+                      " (1.." + std::to_string(raster::kMaxViewportSize) + " with --accel raster)")
+        ->capture_default_str();
     c->add_option("--mode", options->mode,
                   "shade: headlight Lambert; ids: a colour per triangle; cost: heat map of "
                   "triangle tests per pixel")
-        ->check(CLI::IsMember({"shade", "ids", "cost"}))
+        ->check(one_of({"shade", "ids", "cost"}))
         ->capture_default_str();
     c->add_option("-o,--output", options->output,
                   "Output PNG (a symbolic link's target is replaced; a device or FIFO is "

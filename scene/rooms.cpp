@@ -908,16 +908,18 @@ void furnish_room(MeshBuilder& mesh, Rng& rng, RoomPlan& room, const glm::dvec2&
 
 void check_config(const RoomsConfig& config) {
     auto check_rooms = [](int n, const char* axis) {
-        if (n < 1 || n > 64) {
-            throw_bad_input("--rooms", std::string("rooms along ") + axis +
-                                           " must be between 1 and 64, not " + std::to_string(n));
+        if (n < 1 || n > kMaxRoomsPerSide) {
+            throw_bad_input("--rooms",
+                            std::string("rooms along ") + axis + " must be between 1 and " +
+                                std::to_string(kMaxRoomsPerSide) + ", not " + std::to_string(n));
         }
     };
     check_rooms(config.rooms_x, "X");
     check_rooms(config.rooms_y, "Y");
-    if (config.detail < 1 || config.detail > 8) {
-        throw_bad_input("--detail",
-                        "must be between 1 and 8, not " + std::to_string(config.detail));
+    if (config.detail < kMinDetail || config.detail > kMaxDetail) {
+        throw_bad_input("--detail", "must be between " + std::to_string(kMinDetail) + " and " +
+                                        std::to_string(kMaxDetail) + ", not " +
+                                        std::to_string(config.detail));
     }
 }
 

@@ -17,6 +17,11 @@
 
 namespace rc5d::scene {
 
+// The ranges generate_rooms accepts.
+inline constexpr int kMaxRoomsPerSide = 64;
+inline constexpr int kMinDetail = 1;
+inline constexpr int kMaxDetail = 8;
+
 struct RoomsConfig {
     int rooms_x = 4;         // rooms along X (--rooms NxM: N)
     int rooms_y = 4;         // rooms along Y (--rooms NxM: M)

@@ -49,7 +49,9 @@ std::string slurp(const std::filesystem::path& path) {
     return s.str();
 }
 
-RunResult run(const std::vector<std::string>& args) {
+// Runs the program; its stdout goes to `stdout_path` when given (then
+// RunResult::out is empty).
+RunResult run(const std::vector<std::string>& args, const std::string& stdout_path = "") {
     TempDir io;
     std::string command = quote(RC5D_CPU_EXE);
     // Appended piece by piece: GCC 12 warns falsely (-Wrestrict) on
@@ -59,7 +61,7 @@ RunResult run(const std::vector<std::string>& args) {
         command += quote(a);
     }
     command += " >";
-    command += quote((io / "out").string());
+    command += quote(stdout_path.empty() ? (io / "out").string() : stdout_path);
     command += " 2>";
     command += quote((io / "err").string());
     command += " </dev/null";
@@ -338,6 +340,32 @@ TEST_F(Cli, GenIsDeterministic) {
     EXPECT_NE(slurp(other), slurp(scene_));
 }
 
+// Sizes ------------------------------------------------------------------------
+
+TEST_F(Cli, ASizeBeyondTheRasterisersLimitIsBadUsage) {
+    // The rasteriser's viewport stops at 4096 a side (an internal check
+    // aborted with 134); the rays go to 16384.
+    const std::string png = dir_ / "big.png";
+    for (const char* size : {"4097x1", "1x4097"}) {
+        expect_failure(run({"render", scene_, "--views", views_, "--accel", "raster", "--size",
+                            size, "-o", png}),
+                       2, {"--size", "4096", "--accel raster", size});
+    }
+    expect_failure(run({"render", scene_, "--views", views_, "--size", "16385x1", "-o", png}), 2,
+                   {"--size", "16384"});
+    EXPECT_FALSE(std::filesystem::exists(png));
+    const RunResult rays =
+        run({"render", scene_, "--views", views_, "--size", "4097x1", "-o", png});
+    EXPECT_EQ(rays.exit_code, 0) << rays.err;
+    // --help states every limit.
+    const std::string help = run({"render", "--help"}).out;
+    EXPECT_NE(help.find("4096"), std::string::npos) << help;
+    EXPECT_NE(help.find("16384"), std::string::npos) << help;
+    const std::string gen_help = run({"gen", "rooms", "--help"}).out;
+    EXPECT_NE(gen_help.find("1..64"), std::string::npos) << gen_help;
+    EXPECT_NE(gen_help.find("1 (coarse) .. 8 (fine)"), std::string::npos) << gen_help;
+}
+
 // Outputs that are not plain files -----------------------------------------------
 
 bool is_char_device(const std::string& path) {
@@ -537,6 +565,69 @@ TEST_F(Cli, APipeWithAWriterIsRead) {
     ::close(fds[0]);
     EXPECT_EQ(r.exit_code, 0) << r.err;
     EXPECT_TRUE(std::filesystem::exists(dir_ / "a.png"));
+}
+
+// Messages -------------------------------------------------------------------------
+
+// The message after "rc5d-cpu ...: " reads in our voice: lower case (or an
+// option), never CLI11's own phrases.
+void expect_our_voice(const RunResult& r) {
+    const std::size_t colon = r.err.find(": ");
+    ASSERT_NE(colon, std::string::npos) << r.err;
+    const char first = r.err[colon + 2];
+    EXPECT_TRUE((first >= 'a' && first <= 'z') || first == '-' || first == '\'') << r.err;
+    for (const char* phrase : {"At Most", "Could not convert", "A subcommand", "The following",
+                               "required TEXT", "not in {"}) {
+        EXPECT_EQ(r.err.find(phrase), std::string::npos) << r.err;
+    }
+}
+
+TEST_F(Cli, UsageErrorsNameWhatWasTypedAndWhatIsAllowed) {
+    const std::string png = dir_ / "a.png";
+    const RunResult castle = run({"gen", "castle"});
+    expect_failure(castle, 2, {"unknown subcommand", "'castle'", "rooms"});
+    expect_our_voice(castle);
+    const RunResult bogus = run({"--bogus"});
+    expect_failure(bogus, 2, {"unknown option", "'--bogus'", "render"});
+    expect_our_voice(bogus);
+    const RunResult rooms = run({"gen", "rooms", "--rooms", "4", "-o", dir_ / "x.obj"});
+    expect_failure(rooms, 2, {"--rooms", "4x4"});
+    EXPECT_EQ(rooms.err.find("640x480"), std::string::npos) << rooms.err;
+    const RunResult detail =
+        run({"gen", "rooms", "--detail", "99999999999999999999", "-o", dir_ / "x.obj"});
+    expect_failure(detail, 2, {"--detail", "1..8"});
+    EXPECT_EQ(detail.err.find("2147483647"), std::string::npos) << detail.err;
+    const RunResult twice =
+        run({"render", scene_, "--views", views_, "-o", png, "--size", "8x8", "--size", "9x9"});
+    expect_failure(twice, 2, {"--size", "2 times", "once"});
+    expect_our_voice(twice);
+    const RunResult fovy = run({"render", scene_, "--eye", "0,0,0", "--dir", "1,0,0", "--up",
+                                "0,0,1", "--fovy", "abc", "-o", png});
+    expect_failure(fovy, 2, {"--fovy", "'abc'", "finite number"});
+    expect_our_voice(fovy);
+    for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
+             {"render", scene_, "--views", views_, "--info=maybe", "-o", png},
+             {"render", scene_, "--views", views_, "-o"},
+             {"render", scene_, "--views", views_, "--accel", "magic", "-o", png},
+             {"render", scene_, "extra", "--views", views_, "-o", png},
+             {"render"},
+             {"gen"},
+             {}}) {
+        const RunResult r = run(args);
+        expect_failure(r, 2, {});
+        expect_our_voice(r);
+    }
+    EXPECT_FALSE(std::filesystem::exists(png));
+}
+
+TEST_F(Cli, AFailedWriteToStdoutIsExitCodeOne) {
+    expect_failure(
+        run({"render", scene_, "--views", views_, "--size", "8x8", "--info", "-o", dir_ / "a.png"},
+            "/dev/full"),
+        1, {"standard output"});
+    expect_failure(run({"--help"}, "/dev/full"), 1, {"standard output"});
+    expect_failure(run({"gen", "rooms", "--rooms", "1x1", "-o", dir_ / "g.obj"}, "/dev/full"), 1,
+                   {"standard output"});
 }
 
 TEST_F(Cli, AnOutputNameTooLongIsBadUsage) {
