@@ -44,10 +44,12 @@ private:
     int fd_;
 };
 
-// A path the user typed is at fault for these; anything else (a full disk,
-// an I/O error, a folder we may not write) is a failure of the run.
+// A path the user typed is at fault for these (a name too long, a file
+// where a folder should be, a place that takes no files for us); anything
+// else (a full disk, an I/O error) is a failure of the run.
 bool path_is_at_fault(int error) {
-    return error == ENAMETOOLONG || error == ELOOP || error == ENOTDIR || error == EISDIR;
+    return error == ENAMETOOLONG || error == ELOOP || error == ENOTDIR || error == EISDIR ||
+           error == EACCES || error == EPERM || error == EROFS;
 }
 
 [[noreturn]] void throw_io(const fs::path& path, std::string_view what, int error) {

@@ -50,7 +50,7 @@ inline constexpr std::chrono::milliseconds kPipeWriterWait{3000};
 
 // Writes `bytes` to `path` as above. Throws (and removes the temporary) when
 // any step fails: kBadInput when the path is at fault (a name too long, a
-// folder that is a file), kFailure otherwise.
+// folder that is a file, a folder we may not write), kFailure otherwise.
 void write_file_atomic(const std::filesystem::path& path, std::span<const std::byte> bytes);
 void write_file_atomic(const std::filesystem::path& path, std::string_view text);
 

@@ -642,4 +642,14 @@ TEST_F(Cli, AnOutputNameTooLongIsBadUsage) {
     EXPECT_EQ(listing(dir_.path()), (std::vector<std::string>{"rooms.obj", "rooms.views"}));
 }
 
+TEST_F(Cli, AnOutputFolderThatTakesNoFilesIsBadUsage) {
+    // sysfs refuses new files to root too (EACCES, or EROFS mounted read
+    // only): the place the user named, so exit 2 like an unreadable input.
+    if (!std::filesystem::is_directory("/sys/kernel")) GTEST_SKIP() << "no /sys/kernel here";
+    expect_failure(run({"render", scene_, "--views", views_, "--size", "8x8", "-o",
+                        "/sys/kernel/rc5d-cli-test.png"}),
+                   2, {"/sys/kernel/rc5d-cli-test.png", "cannot create"});
+    EXPECT_FALSE(std::filesystem::exists("/sys/kernel/rc5d-cli-test.png"));
+}
+
 }  // namespace
