@@ -219,7 +219,10 @@ int run_render(const RenderOptions& o, CLI::App& command) {
 Subcommand add_render_command(CLI::App& app) {
     auto options = std::make_shared<RenderOptions>();
     CLI::App* c = app.add_subcommand("render", "Render a scene from one viewpoint to a PNG");
-    c->add_option("scene", options->scene, "Scene (Wavefront OBJ)")->required();
+    c->add_option("scene", options->scene,
+                  "Scene (Wavefront OBJ, at most " + std::to_string(kMaxInputBytes >> 30) +
+                      " GiB; only vertex positions are used)")
+        ->required();
     c->add_option("--accel", options->accel,
                   "naive (every triangle for every ray), bvh, or raster (the item-buffer "
                   "rasteriser, see --backend)")

@@ -361,6 +361,7 @@ TEST_F(Cli, ASizeBeyondTheRasterisersLimitIsBadUsage) {
     const std::string help = run({"render", "--help"}).out;
     EXPECT_NE(help.find("4096"), std::string::npos) << help;
     EXPECT_NE(help.find("16384"), std::string::npos) << help;
+    EXPECT_NE(help.find("4 GiB"), std::string::npos) << help;
     const std::string gen_help = run({"gen", "rooms", "--help"}).out;
     EXPECT_NE(gen_help.find("1..64"), std::string::npos) << gen_help;
     EXPECT_NE(gen_help.find("1 (coarse) .. 8 (fine)"), std::string::npos) << gen_help;
