@@ -58,14 +58,15 @@ CLI::Validator decimal_in(std::uint64_t lo, std::uint64_t hi) {
 
 std::pair<int, int> parse_size(std::string_view text, std::string_view option, int max,
                                std::string_view example, std::string_view limit_note) {
-    const std::string form = "expected WIDTHxHEIGHT such as " + std::string(example) + ", not ";
+    const std::string form =
+        "expected two whole numbers joined by 'x', such as " + std::string(example) + ", not ";
     const std::size_t x = text.find_first_of("xX");
     if (x == std::string_view::npos) throw_bad_input(option, form + text::quote(text));
     const std::optional<std::int64_t> w = text::parse_int(text.substr(0, x));
     const std::optional<std::int64_t> h = text::parse_int(text.substr(x + 1));
     if (!w || !h) throw_bad_input(option, form + text::quote(text));
     if (*w < 1 || *h < 1 || *w > max || *h > max) {
-        std::string range = "width and height must be between 1 and " + std::to_string(max);
+        std::string range = "both must be between 1 and " + std::to_string(max);
         if (!limit_note.empty()) range += " " + std::string(limit_note);
         throw_bad_input(option, range + ", not " + text::quote(text));
     }
