@@ -123,12 +123,13 @@ std::string read_input(const fs::path& path, std::uint64_t max_bytes, bool text)
     if (flags < 0 || ::fcntl(fd.get(), F_SETFL, flags & ~O_NONBLOCK) < 0) {
         throw_bad_input(name, std::string("cannot read: ") + std::strerror(errno));
     }
-    // The size is a hint only: /proc files say 0, and a file may grow.
+    constexpr std::size_t kPiece = 1 << 16;
+    // The size is a hint only: /proc files say 0, and a file may grow. One
+    // piece more, so that the read which finds the end does not regrow it.
     if (S_ISREG(st.st_mode) && st.st_size > 0) {
         bytes.reserve(static_cast<std::size_t>(
-            std::min<std::uint64_t>(static_cast<std::uint64_t>(st.st_size), max_bytes) + 1));
+            std::min<std::uint64_t>(static_cast<std::uint64_t>(st.st_size), max_bytes) + kPiece));
     }
-    constexpr std::size_t kPiece = 1 << 16;
     for (;;) {
         const std::size_t old_size = bytes.size();
         bytes.resize(old_size + kPiece);
@@ -204,7 +205,9 @@ void install_signal_cleanup() {
             if ((old.sa_flags & SA_SIGINFO) != 0 || old.sa_handler != SIG_DFL) continue;
             struct sigaction action {};
             action.sa_handler = remove_temporaries_and_reraise;
+            // A second stop signal waits for the first one's cleanup.
             sigemptyset(&action.sa_mask);
+            for (const int other : kCleanupSignals) sigaddset(&action.sa_mask, other);
             action.sa_flags = SA_RESETHAND;
             ::sigaction(signal, &action, nullptr);
         }
