@@ -23,7 +23,7 @@ struct GenOptions {
 };
 
 int run_gen_rooms(const GenOptions& o) {
-    const auto [nx, ny] = parse_size(o.rooms, "--rooms", 64);
+    const auto [nx, ny] = parse_size(o.rooms, "--rooms", scene::kMaxRoomsPerSide, "4x4");
     std::filesystem::path obj_path(o.output);
     if (obj_path.extension() != ".obj") {
         throw_bad_input("-o",
@@ -35,6 +35,9 @@ int run_gen_rooms(const GenOptions& o) {
     views_path.replace_extension(".views");
     check_output_path(obj_path);
     check_output_path(views_path);
+    // A views name that is a link to the scene's would lose one of them.
+    const NamedPath outputs[] = {{"-o", obj_path}, {"the views file", views_path}};
+    check_distinct_files(outputs, {});
 
     scene::RoomsConfig config;
     config.rooms_x = nx;
@@ -51,9 +54,9 @@ int run_gen_rooms(const GenOptions& o) {
     const std::string views =
         scene::format_views(rooms.views, header + "\npx py pz dx dy dz ux uy uz fovy");
     const std::string obj = scene::format_obj(rooms.scene, header);
-    const OutputFile outputs[] = {{views_path, std::as_bytes(std::span(views))},
-                                  {obj_path, std::as_bytes(std::span(obj))}};
-    write_files_atomic(outputs);
+    const OutputFile files[] = {{views_path, std::as_bytes(std::span(views))},
+                                {obj_path, std::as_bytes(std::span(obj))}};
+    write_files_atomic(files);
     std::printf("rooms: %u triangles, %zu vertices, %zu views, hash %s\n",
                 rooms.scene.triangle_count(), rooms.scene.positions().size(), rooms.views.size(),
                 scene::hash_hex(rooms.scene.hash()).c_str());
@@ -71,15 +74,19 @@ Subcommand add_gen_command(CLI::App& app) {
         "rooms",
         "A grid of furnished rooms joined by doorways: heavily occluded, like the "
         "paper's roomsbig");
-    rooms->add_option("--rooms", options->rooms, "Rooms along X and Y, NxM (1..64 each)")
+    rooms
+        ->add_option(
+            "--rooms", options->rooms,
+            "Rooms along X and Y, NxM (1.." + std::to_string(scene::kMaxRoomsPerSide) + " each)")
         ->capture_default_str();
     rooms->add_option("--seed", options->seed, "Seed of doorways, furniture and views")
         ->transform(decimal_in(0, std::numeric_limits<std::uint64_t>::max()))
         ->capture_default_str();
     rooms
         ->add_option("--detail", options->detail,
-                     "Tessellation of curved objects, 1 (coarse) .. 8 (fine)")
-        ->transform(decimal_in(0, std::numeric_limits<int>::max()))
+                     "Tessellation of curved objects, " + std::to_string(scene::kMinDetail) +
+                         " (coarse) .. " + std::to_string(scene::kMaxDetail) + " (fine)")
+        ->transform(decimal_in(scene::kMinDetail, scene::kMaxDetail))
         ->capture_default_str();
     rooms
         ->add_option("-o,--output", options->output,

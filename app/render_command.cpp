@@ -11,12 +11,12 @@
 #include <optional>
 
 #include "app/cli.h"
+#include "common/error.h"
+#include "common/file_io.h"
 #include "raster/renderer.h"
 #include "raster/soft_renderer.h"
 #include "raster/view.h"
 #include "scene/camera.h"
-#include "common/error.h"
-#include "common/file_io.h"
 #include "scene/obj.h"
 #include "scene/views.h"
 #include "tracer/accelerator.h"
@@ -91,11 +91,15 @@ int run_render(const RenderOptions& o, CLI::App& command) {
         threads.emplace(tbb::global_control::max_allowed_parallelism, std::size_t(o.threads));
     }
     // Everything that can be checked cheaply is checked before the work.
-    const auto [width, height] = parse_size(o.size, "--size");
+    const bool use_raster = o.accel == "raster";
+    // The rasteriser's viewport has a smaller limit than the rays' image.
+    const auto [width, height] = use_raster
+                                     ? parse_size(o.size, "--size", raster::kMaxViewportSize,
+                                                  "640x480", "with --accel raster")
+                                     : parse_size(o.size, "--size", kMaxImageSide, "640x480");
     if (command.count("--fovy") > 0 && command.count("--eye") == 0) {
         throw_bad_input("--fovy", "applies to --eye only; a views file has its own");
     }
-    const bool use_raster = o.accel == "raster";
     if (use_raster && o.mode == "cost") {
         throw_bad_input("--mode cost", "counts triangle tests of rays: use --accel naive or bvh");
     }
@@ -109,22 +113,9 @@ int run_render(const RenderOptions& o, CLI::App& command) {
     check_output_path(o.output);
     if (!o.ids_out.empty()) check_output_path(o.ids_out);
     // An output over an input, or both outputs on one file, loses data.
-    const auto same_file = [](const std::string& a, const std::string& b) {
-        if (a.empty() || b.empty()) return false;
-        std::error_code ea, eb;
-        const auto ca = std::filesystem::weakly_canonical(a, ea);
-        const auto cb = std::filesystem::weakly_canonical(b, eb);
-        return !ea && !eb && ca == cb;
-    };
-    for (const auto& [option, path] : {std::pair{"-o", o.output}, {"--ids-out", o.ids_out}}) {
-        if (same_file(path, o.scene))
-            throw_bad_input(option, "would overwrite the scene " + o.scene);
-        if (same_file(path, o.views))
-            throw_bad_input(option, "would overwrite the views " + o.views);
-    }
-    if (same_file(o.output, o.ids_out)) {
-        throw_bad_input("--ids-out", "is the same file as -o: " + o.output);
-    }
+    const NamedPath outputs[] = {{"-o", o.output}, {"--ids-out", o.ids_out}};
+    const NamedPath inputs[] = {{"the scene", o.scene}, {"the views", o.views}};
+    check_distinct_files(outputs, inputs);
 
     const auto load_start = std::chrono::steady_clock::now();
     const scene::Scene scene = scene::load_obj(o.scene);
@@ -217,9 +208,9 @@ int run_render(const RenderOptions& o, CLI::App& command) {
     // Both outputs or neither (the ids little-endian uint32, the machine's
     // order: scene.cpp asserts it).
     const std::vector<std::byte> png = tracer::encode_png(image);
-    std::vector<OutputFile> outputs = {{o.output, png}};
-    if (!o.ids_out.empty()) outputs.push_back({o.ids_out, std::as_bytes(std::span(primary.ids))});
-    write_files_atomic(outputs);
+    std::vector<OutputFile> files = {{o.output, png}};
+    if (!o.ids_out.empty()) files.push_back({o.ids_out, std::as_bytes(std::span(primary.ids))});
+    write_files_atomic(files);
     return 0;
 }
 
@@ -228,14 +219,17 @@ int run_render(const RenderOptions& o, CLI::App& command) {
 Subcommand add_render_command(CLI::App& app) {
     auto options = std::make_shared<RenderOptions>();
     CLI::App* c = app.add_subcommand("render", "Render a scene from one viewpoint to a PNG");
-    c->add_option("scene", options->scene, "Scene (Wavefront OBJ)")->required();
+    c->add_option("scene", options->scene,
+                  "Scene (Wavefront OBJ, at most " + std::to_string(kMaxInputBytes >> 30) +
+                      " GiB; only vertex positions are used)")
+        ->required();
     c->add_option("--accel", options->accel,
                   "naive (every triangle for every ray), bvh, or raster (the item-buffer "
                   "rasteriser, see --backend)")
-        ->check(CLI::IsMember({"naive", "bvh", "raster"}))
+        ->check(one_of({"naive", "bvh", "raster"}))
         ->capture_default_str();
     c->add_option("--backend", options->backend, "Rasteriser for --accel raster: soft or osmesa")
-        ->check(CLI::IsMember({"soft", "osmesa"}))
+        ->check(one_of({"soft", "osmesa"}))
         ->capture_default_str();
     c->add_option("--views", options->views, "Views file (px py pz dx dy dz ux uy uz fovy a line)");
     c->add_option("--view", options->view_index, "Which view of the file, from 0")
@@ -244,15 +238,23 @@ Subcommand add_render_command(CLI::App& app) {
     c->add_option("--eye", options->eye, "Eye position x,y,z (instead of --views)");
     c->add_option("--dir", options->dir, "View direction x,y,z");
     c->add_option("--up", options->up, "Up vector x,y,z");
-    c->add_option("--fovy", options->fovy, "Vertical field of view in degrees, with --eye")
+    c->add_option("--fovy", options->fovy,
+                  "Vertical field of view in degrees, with --eye (between 0 and 180)")
+        ->transform(finite_number())
         ->capture_default_str();
-    c->add_option("--size", options->size, "Image size WIDTHxHEIGHT")->capture_default_str();
+    c->add_option("--size", options->size,
+                  "Image size WIDTHxHEIGHT, each side 1.." + std::to_string(kMaxImageSide) +
+                      " (1.." + std::to_string(raster::kMaxViewportSize) + " with --accel raster)")
+        ->capture_default_str();
     c->add_option("--mode", options->mode,
                   "shade: headlight Lambert; ids: a colour per triangle; cost: heat map of "
                   "triangle tests per pixel")
-        ->check(CLI::IsMember({"shade", "ids", "cost"}))
+        ->check(one_of({"shade", "ids", "cost"}))
         ->capture_default_str();
-    c->add_option("-o,--output", options->output, "Output PNG")->required();
+    c->add_option("-o,--output", options->output,
+                  "Output PNG (a symbolic link's target is replaced; a device or FIFO is "
+                  "written in place)")
+        ->required();
     c->add_option("--ids-out", options->ids_out,
                   "Also write the item image: W*H little-endian uint32, rows top to bottom, "
                   "0xFFFFFFFF where the ray missed");
