@@ -1,9 +1,9 @@
-// An OSMesa context with an RGBA8 colour buffer and a depth buffer, made
-// current on the calling thread at the size asked for.
+// An OSMesa context for GlItemDrawer: OpenGL 3.3 or later, core profile
+// where Mesa gives one (else compatibility), bound to a 1 x 1 RGBA8 buffer
+// that nothing draws into (the drawer has its own framebuffer object).
 #pragma once
 
 #include <memory>
-#include <vector>
 
 namespace rc5d::raster {
 
@@ -15,16 +15,16 @@ public:
     OsmesaContext(const OsmesaContext&) = delete;
     OsmesaContext& operator=(const OsmesaContext&) = delete;
 
-    // Binds the context to a width x height buffer on this thread.
-    void make_current(int width, int height);
-    [[nodiscard]] int depth_bits() const { return depth_bits_; }
+    // Makes the context current on this thread, and no context current.
+    void make_current();
+    static void release();
+    // OSMesaGetProcAddress.
+    static void (*proc_address(const char* name))();
 
 private:
     struct Handle;
     std::unique_ptr<Handle> handle_;
-    std::vector<unsigned char> buffer_;
-    int width_ = 0, height_ = 0;
-    int depth_bits_ = 0;
+    unsigned char buffer_[4] = {};
 };
 
 }  // namespace rc5d::raster

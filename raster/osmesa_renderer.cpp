@@ -1,21 +1,36 @@
 #include "raster/osmesa_renderer.h"
 
+#include "raster/gl_item_drawer.h"
 #include "raster/osmesa_context.h"
 
 namespace rc5d::raster {
 
-OsmesaRenderer::OsmesaRenderer() : context_(std::make_unique<OsmesaContext>()) {
-    // Current once, so that depth_bits() is known before the first render.
-    context_->make_current(1, 1);
+namespace {
+
+// Releases the context however the scope is left.
+struct CurrentOsmesa {
+    explicit CurrentOsmesa(OsmesaContext& context) { context.make_current(); }
+    ~CurrentOsmesa() { OsmesaContext::release(); }
+    CurrentOsmesa(const CurrentOsmesa&) = delete;
+    CurrentOsmesa& operator=(const CurrentOsmesa&) = delete;
+};
+
+}  // namespace
+
+OsmesaRenderer::OsmesaRenderer(GlDepth depth) : context_(std::make_unique<OsmesaContext>()) {
+    const CurrentOsmesa current(*context_);
+    drawer_ = std::make_unique<GlItemDrawer>(depth, &OsmesaContext::proc_address, "osmesa");
 }
 
+// The drawer's objects go with the context.
 OsmesaRenderer::~OsmesaRenderer() = default;
 
 void OsmesaRenderer::render(const ItemSet& items, const View& view, ItemBuffer& out) {
-    context_->make_current(view.width, view.height);
-    drawer_.draw(items, view, out);
+    const CurrentOsmesa current(*context_);
+    drawer_->draw(items, view, out);
 }
 
-int OsmesaRenderer::depth_bits() const { return context_->depth_bits(); }
+GlDepth OsmesaRenderer::depth() const { return drawer_->depth(); }
+const std::string& OsmesaRenderer::description() const { return drawer_->description(); }
 
 }  // namespace rc5d::raster

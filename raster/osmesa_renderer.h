@@ -1,42 +1,44 @@
-// OsmesaRenderer: the same requests through OpenGL, in Mesa's off-screen
-// llvmpipe driver, for the differential test and for comparison.
+// OsmesaRenderer: GlItemDrawer in an OSMesa context (Mesa's off-screen
+// llvmpipe), for the differential test and for comparison while the
+// distribution ships OSMesa (Mesa removed it in 25.1; EglRenderer reaches
+// the same llvmpipe, or a GPU).
 //
 // Only in builds that found libosmesa6-dev (make_renderer("osmesa") says so
-// otherwise). The backend pins GALLIUM_DRIVER=llvmpipe and LP_NUM_THREADS=0
-// (all rendering in the calling thread, about 3x faster than 1 for small
-// buffers) unless the user set them, before its first context; and raises
-// glibc's mmap and trim thresholds for the whole process (256 and 512 MiB),
-// so that llvmpipe does not map and unmap its buffers every frame: freed
-// memory then stays with the process, which peak-memory figures show.
-// Contexts are per thread: use one OsmesaRenderer per thread, and create
-// the first before starting threads that read the environment.
-// OSMesa was removed in Mesa 25.1; the GL drawing is in GlItemDrawer, apart
-// from the context, so that an EGL context can take its place.
+// otherwise). Before its first context the backend sets Mesa's environment
+// and glibc's malloc thresholds for the whole process
+// (detail/mesa_env.h: GALLIUM_DRIVER=llvmpipe, LP_NUM_THREADS=0 unless the
+// user set them; freed memory then stays with the process, which peak-memory
+// figures show): create the first renderer before starting threads that
+// read the environment. The context is current only during render(), so a
+// renderer may move between threads, but serves one at a time.
 #pragma once
 
 #include <memory>
+#include <string>
 
-#include "raster/gl_item_drawer.h"
 #include "raster/renderer.h"
 
 namespace rc5d::raster {
 
 class OsmesaContext;
+class GlItemDrawer;
 
 class OsmesaRenderer final : public Renderer {
 public:
-    // Throws kFailure when no context can be created.
-    OsmesaRenderer();
+    // Throws kFailure when no context can be created or it lacks what
+    // `depth` needs.
+    explicit OsmesaRenderer(GlDepth depth = GlDepth::k32f);
     ~OsmesaRenderer() override;
     [[nodiscard]] std::string_view name() const override { return "osmesa"; }
     using Renderer::render;
     void render(const ItemSet& items, const View& view, ItemBuffer& out) override;
-    // Depth buffer bits of the context (24 with llvmpipe).
-    [[nodiscard]] int depth_bits() const;
+    [[nodiscard]] GlDepth depth() const;
+    // The OpenGL renderer and version (GlItemDrawer::description).
+    [[nodiscard]] const std::string& description() const;
 
 private:
     std::unique_ptr<OsmesaContext> context_;
-    GlItemDrawer drawer_;
+    std::unique_ptr<GlItemDrawer> drawer_;
 };
 
 }  // namespace rc5d::raster

@@ -1,7 +1,7 @@
-// The rasteriser held against independent truths: exact ray casting (the
-// BVH) for the ray DESIGN.md defines for every pixel, and OpenGL (OSMesa)
-// rendering the very same requests. Every pixel agrees or its disagreement
-// is explained (pixel_check.h); the tests print the statistics.
+// The rasteriser held against exact ray casting (the BVH) for the ray
+// DESIGN.md defines for every pixel: every pixel agrees or its disagreement
+// is explained (pixel_check.h); the test prints the statistics. OpenGL
+// rendering the same requests is gl_differential_test.cpp.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -15,9 +15,6 @@
 #include "test_support.h"
 #include "tracer/bvh.h"
 
-#if defined(RC5D_HAVE_OSMESA)
-#include "raster/osmesa_renderer.h"
-#endif
 
 namespace rc5d::raster {
 namespace {
@@ -161,44 +158,6 @@ TEST(SoftVsRayCasting, EveryPixelIsTheBvhAnswerForItsRayOrExplained) {
     EXPECT_EQ(total.unexplained, 0u);
 }
 
-#if defined(RC5D_HAVE_OSMESA)
-
-TEST(SoftVsOsmesa, EveryPixelAgreesOrIsExplainedOnAtLeast200Views) {
-    TestRng rng(81);
-    SoftRenderer soft;
-    OsmesaRenderer gl;
-    EXPECT_GE(gl.depth_bits(), 24);
-    const auto scenes = comparison_scenes();
-    // At least 200 views in all, whatever scenes are present.
-    const int per_scene = int((200 + scenes.size() - 1) / scenes.size()) + 2;
-    Tally total;
-    for (const NamedScene& s : scenes) {
-        const ItemSet all(s.scene);
-        // A random subset, and one like a candidate set: what a big picture sees.
-        std::vector<std::uint32_t> random_half;
-        for (std::uint32_t id = 0; id < s.scene.triangle_count(); ++id) {
-            if (rng.below(3) == 0) random_half.push_back(id);
-        }
-        const ItemSet subset(s.scene, random_half);
-        Tally scene_tally;
-        int k = 0;
-        for (const TestView& view : views_of(s, rng, per_scene, 512)) {
-            const ItemSet& items = (k++ % 3 == 2) ? subset : all;
-            ItemBuffer a, b;
-            soft.render(items, view.view, a);
-            gl.render(items, view.view, b);
-            scene_tally += compare(s.scene, view, a, b.ids, s.name);
-        }
-        scene_tally.print(("soft vs osmesa " + s.name).c_str());
-        total += scene_tally;
-    }
-    total.print("soft vs osmesa, all");
-    EXPECT_GE(total.views, 200u);
-    EXPECT_EQ(total.unexplained, 0u);
-    EXPECT_GE(double(total.agree), 0.999 * double(total.covered));
-}
-
-#endif
 
 }  // namespace
 }  // namespace rc5d::raster
