@@ -47,6 +47,7 @@ endif()
 
 rc5d_add_test_binary(raster_tests
     raster/comparison_test.cpp
+    raster/gl_differential_test.cpp
     raster/soft_renderer_test.cpp
     raster/view_test.cpp)
 target_link_libraries(raster_tests PRIVATE rc5d_raster rc5d_tracer)

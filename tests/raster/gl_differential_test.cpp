@@ -1,0 +1,600 @@
+// SoftRenderer against OpenGL (GlItemDrawer under EGL and under OSMesa, in
+// both depth modes) on the very same requests: the scenes' own views and
+// point-sample and area-sample views of random cells at 32^2, 64^2, 128^2
+// and 512^2. Every pixel is equal or falls in one named class (see
+// classify() below): a depth tie, an edge pixel, or a defect. The tests
+// print the table and fail on any defect. They print too whether each scene
+// meets the target of 99.98% of its covered pixels equal with
+// --gl-depth 32f, and fail where the ties that depth precision decides
+// (between faces that are not coplanar) exceed those 0.02%.
+//
+// Every test name starts with "GlDifferential." so that CTest can label
+// them together.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/mat4x4.hpp>
+
+#include "common/error.h"
+#include "pixel_check.h"
+#include "raster/renderer.h"
+#include "raster/soft_renderer.h"
+#include "sample_views.h"
+#include "scene/obj.h"
+#include "scene/rooms.h"
+#include "test_support.h"
+#include "tracer/bvh.h"
+
+namespace rc5d::raster {
+namespace {
+
+using rc5d::testing::TestRng;
+using rc5d::testing::TestView;
+
+// The unit roundoff of float.
+constexpr double kFloatEps = 0x1p-24;
+
+// Section: what rounding each backend's depth can carry.
+//
+// Depth below is reversed, r = (w - z) / 2w: 1 at the near plane, 0 at the
+// far one, larger is nearer (SoftRenderer's depth, and GlDepth::k32f's
+// window depth). For one triangle at one pixel centre, computed in double
+// from the scene and the view's matrix, independently of any renderer.
+struct TriangleAtPixel {
+    double r = NAN;         // the exact reversed depth of the triangle's plane there
+    double snap = 0.0;      // how far, in pixels, a corner may move: snapping, float positions
+    double float_r = 0.0;   // the rounding bound of r with float clip coordinates (soft, 32f)
+    double float_24 = 0.0;  // the same for the classic window depth, 24-bit buffer (k24)
+};
+
+class DepthModel {
+public:
+    DepthModel(const scene::Scene& scene, const View& view)
+        : scene_(scene), view_(view), inverse_(glm::inverse(view.world_to_clip)) {
+        const glm::dmat4& m = view.world_to_clip;  // m[column][row]
+        for (int c = 0; c < 4; ++c) {
+            rows_[0][c] = m[c][0];
+            rows_[1][c] = m[c][1];
+            rows_[2][c] = m[c][2];
+            rows_[3][c] = m[c][3];
+            rows_[4][c] = 0.5 * (m[c][3] - m[c][2]);  // e: the reversed depth's numerator
+        }
+    }
+
+    // Row `r` (x, y, z, w, e) at p, and the sum of its terms' magnitudes.
+    [[nodiscard]] double row(int r, const glm::dvec3& p) const {
+        return rows_[r][0] * p.x + rows_[r][1] * p.y + rows_[r][2] * p.z + rows_[r][3];
+    }
+    [[nodiscard]] double magnitude(int r, const glm::dvec3& p) const {
+        return std::abs(rows_[r][0] * p.x) + std::abs(rows_[r][1] * p.y) +
+               std::abs(rows_[r][2] * p.z) + std::abs(rows_[r][3]);
+    }
+
+    // The point of triangle `id`'s plane that the line of sight through
+    // window position (px, py) (pixels, rows down) meets; nothing when it
+    // runs parallel to the plane.
+    [[nodiscard]] std::optional<glm::dvec3> point(std::uint32_t id, double px, double py) const {
+        const double x = 2.0 * px / view_.width - 1.0;
+        const double y = 1.0 - 2.0 * py / view_.height;
+        const glm::dvec3 a = unproject(x, y, -1.0), b = unproject(x, y, 1.0);
+        const auto v = scene_.vertices(id);
+        const glm::dvec3 p0(v[0]), n = glm::cross(glm::dvec3(v[1]) - p0, glm::dvec3(v[2]) - p0);
+        const double denominator = glm::dot(n, b - a);
+        if (denominator == 0.0) return std::nullopt;
+        return a + glm::dot(n, p0 - a) / denominator * (b - a);
+    }
+    [[nodiscard]] double reversed_depth(std::uint32_t id, double px, double py) const {
+        const auto p = point(id, px, py);
+        return p ? row(4, *p) / row(3, *p) : NAN;
+    }
+
+    // Everything classify() needs about triangle `id` at pixel (i, j).
+    //
+    // The bounds, with u = 2^-24 (float's unit roundoff):
+    // - Clip coordinates: each row is the double matrix rounded to float, then
+    //   three products and three sums in float, so a corner's row value is
+    //   off by at most 8u times the sum of its terms' magnitudes (S). A
+    //   corner's r = e / w is then off by 8u (S_e + |r| S_w) / w + u, its
+    //   classic window depth (z / w + 1) / 2 by 8u (S_z + |z / w| S_w) / 2w
+    //   + u. Interpolation between the corners with weights in [0, 1] keeps
+    //   the largest corner's error. Corners that clipping replaces (behind
+    //   the eye, or nearer than half the near plane, where SoftRenderer
+    //   clips) are replaced by points on the near plane, whose clip
+    //   coordinates come from the corners' own: 16u (max S_e + 2 max S_w) /
+    //   w_near there.
+    // - Snapping: both backends snap corners to 1/256 pixel, rounding to
+    //   nearest, so a snapped corner lies within sqrt(2)/512 pixel (plus
+    //   its float position error, (W/2) 8u (S_x + |x/w| S_w) / w and the
+    //   same in y) of the exact one; the plane through the snapped corners
+    //   at a covered pixel centre is the exact plane at a point displaced by
+    //   at most that (barycentric weights in [0, 1]): |grad r| times it.
+    // - Plane set-up and evaluation in float: the value at the pixel is a
+    //   sum of an origin value and two steps, each rounded (4u (R + |grad
+    //   r| L), R the corners' largest |r|, L the triangle's extent in
+    //   pixels); llvmpipe forms the gradient in float from the corners'
+    //   differences over twice the area A, which for a sliver multiplies
+    //   the corners' rounding by L^2 / A: 16u R L^2 / A.
+    // - A 24-bit buffer rounds the classic window depth to 2^-24.
+    [[nodiscard]] TriangleAtPixel at(std::uint32_t id, int i, int j) const {
+        TriangleAtPixel t;
+        const double px = i + 0.5, py = j + 0.5;
+        t.r = reversed_depth(id, px, py);
+        if (!std::isfinite(t.r)) return t;
+        const double gx = (reversed_depth(id, px + 1.0, py) - reversed_depth(id, px - 1.0, py)) / 2;
+        const double gy = (reversed_depth(id, px, py + 1.0) - reversed_depth(id, px, py - 1.0)) / 2;
+        const double gradient = std::hypot(gx, gy);
+
+        const auto v = scene_.vertices(id);
+        double vertex_r = 0.0, vertex_24 = 0.0, position = 0.0, big_r = 0.0;
+        double max_s[5] = {};
+        bool clipped = false;
+        glm::dvec2 window[3];
+        for (int k = 0; k < 3; ++k) {
+            const glm::dvec3 p(v[std::size_t(k)]);
+            double s[5];
+            for (int r = 0; r < 5; ++r) {
+                s[r] = magnitude(r, p);
+                max_s[r] = std::max(max_s[r], s[r]);
+            }
+            const double w = row(3, p), e = row(4, p), z = row(2, p);
+            if (!(w > 0.0) || e > 2.0 * w) {
+                clipped = true;
+                continue;
+            }
+            const double r = e / w;
+            big_r = std::max(big_r, std::abs(r));
+            vertex_r =
+                std::max(vertex_r, 8 * kFloatEps * (s[4] + std::abs(r) * s[3]) / w + kFloatEps);
+            vertex_24 = std::max(
+                vertex_24, 8 * kFloatEps * (s[2] + std::abs(z / w) * s[3]) / (2 * w) + kFloatEps);
+            const double x = row(0, p) / w, y = row(1, p) / w;
+            position = std::max(
+                {position, view_.width / 2.0 * 8 * kFloatEps * (s[0] + std::abs(x) * s[3]) / w,
+                 view_.height / 2.0 * 8 * kFloatEps * (s[1] + std::abs(y) * s[3]) / w});
+            window[k] = {(x + 1) / 2 * view_.width, (1 - y) / 2 * view_.height};
+        }
+        double extent = view_.width + view_.height, area = 0.0;
+        if (clipped) {
+            // w at the near plane along this pixel's line of sight.
+            const double x = 2.0 * px / view_.width - 1.0;
+            const double y = 1.0 - 2.0 * py / view_.height;
+            const double w_near = row(3, unproject(x, y, -1.0));
+            const double near = 16 * kFloatEps * (max_s[4] + 2 * max_s[3]) / w_near;
+            vertex_r = std::max(vertex_r, near + kFloatEps);
+            vertex_24 = std::max(vertex_24, near + kFloatEps);
+            big_r = std::max(big_r, 1.0);
+        } else {
+            const glm::dvec2 e1 = window[1] - window[0], e2 = window[2] - window[0];
+            area = std::abs(e1.x * e2.y - e1.y * e2.x);
+            extent = std::min(extent, std::max({glm::length(e1), glm::length(e2),
+                                                glm::length(window[2] - window[1])}));
+        }
+        t.snap = std::sqrt(2.0) / 512 + position;
+        const double evaluation = 4 * kFloatEps * (big_r + gradient * extent);
+        const double sliver = area > 0.0 ? 16 * kFloatEps * big_r * extent * extent / area : 0.0;
+        t.float_r = vertex_r + gradient * t.snap + evaluation + sliver;
+        t.float_24 = vertex_24 + gradient * t.snap + evaluation + sliver + kFloatEps;
+        return t;
+    }
+
+private:
+    [[nodiscard]] glm::dvec3 unproject(double x, double y, double z) const {
+        const glm::dvec4 p = inverse_ * glm::dvec4(x, y, z, 1.0);
+        return glm::dvec3(p) / p.w;
+    }
+
+    const scene::Scene& scene_;
+    View view_;
+    glm::dmat4 inverse_;
+    double rows_[5][4] = {};
+};
+
+// Section: the classes.
+//
+// At a pixel where the soft id `a` and the GL id `b` differ (either may be
+// kNoItem), in this order:
+// - edge: the pixel centre lies within 1/256 pixel plus the float position
+//   error (TriangleAtPixel::snap's part beyond snapping) of an edge of `a`
+//   or of `b`, as the view projects it in double. Snapping moves each
+//   corner by at most sqrt(2)/512 < 1/256 pixel, so whether the triangle
+//   covers that centre is decided by the snapped corners' rounding and the
+//   fill rule: on an edge the two share, either may take it; on a
+//   silhouette, the one in front may or may not.
+// - tie: both backends drew something, and the backend whose choice the
+//   exact depths contradict (the one that showed the farther triangle, or
+//   on exactly equal depth the larger id) got it within its own rounding:
+//   the exact difference is at most that backend's bound for the two
+//   triangles together (TriangleAtPixel: float_r for soft and 32f,
+//   float_24 for 24). Counted apart as coplanar where the exact depths are
+//   equal to 1e-12 relative (overlapping coplanar faces). Or the triangle that backend did not show
+//   lies within its bound of the near plane (r = 1) or the far plane (r = 0), where clipping
+//   decides whether it is drawn at all; a backend that drew nothing is judged this way.
+// - defect: any other: one backend's triangle is nearer by more than the
+//   rounding of the backend that showed the other (or it drew nothing
+//   where a triangle lies well inside the view's volume, away from its
+//   edges).
+enum class PixelClass { kEqual, kTie, kEdge, kDefect };
+
+constexpr double kEdgePixels = 1.0 / 256.0;
+
+struct Judgement {
+    PixelClass kind = PixelClass::kEqual;
+    std::string detail;     // for defects
+    bool coplanar = false;  // a tie whose exact depths are equal (to 1e-12 relative)
+};
+
+Judgement classify(const DepthModel& model, const rc5d::testing::PixelCheck& edges, GlDepth depth,
+                   std::uint32_t a, std::uint32_t b, int i, int j) {
+    if (a == b) return {};
+    std::optional<TriangleAtPixel> ta, tb;
+    if (a != kNoItem) ta = model.at(a, i, j);
+    if (b != kNoItem) tb = model.at(b, i, j);
+    if (ta && edges.edge_distance(a, i, j) <= kEdgePixels + (ta->snap - std::sqrt(2.0) / 512)) {
+        return {PixelClass::kEdge, {}};
+    }
+    if (tb && edges.edge_distance(b, i, j) <= kEdgePixels + (tb->snap - std::sqrt(2.0) / 512)) {
+        return {PixelClass::kEdge, {}};
+    }
+    auto bound = [&](const TriangleAtPixel& t, bool gl) {
+        return gl && depth == GlDepth::k24 ? t.float_24 : t.float_r;
+    };
+    // The backend that was wrong (gl or soft), the triangle it should have
+    // shown and the one it showed (if any).
+    bool wrong_is_gl;
+    const TriangleAtPixel* missed;
+    const TriangleAtPixel* shown;
+    if (ta && tb) {
+        const bool soft_right = ta->r > tb->r || (ta->r == tb->r && a < b);
+        wrong_is_gl = soft_right;
+        missed = soft_right ? &*ta : &*tb;
+        shown = soft_right ? &*tb : &*ta;
+        const double difference = missed->r - shown->r;
+        if (difference <= bound(*missed, wrong_is_gl) + bound(*shown, wrong_is_gl)) {
+            // Exactly coplanar (to double's rounding): which of the two a
+            // float renderer shows is up to its rounding alone.
+            const double scale = std::max(std::abs(missed->r), std::abs(shown->r));
+            if (difference <= 1e-12 * scale) return {PixelClass::kTie, {}, true};
+            return {PixelClass::kTie, {}};
+        }
+    } else {
+        wrong_is_gl = ta.has_value();  // GL drew nothing where soft drew a
+        missed = ta ? &*ta : &*tb;
+        shown = nullptr;
+    }
+    const double e = bound(*missed, wrong_is_gl);
+    if (std::abs(missed->r - 1.0) <= e || std::abs(missed->r) <= e) return {PixelClass::kTie, {}};
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "pixel %d,%d: soft %u (r %.9g, bound %.3g) vs gl %u (r %.9g, bound %.3g)", i, j,
+                  a, ta ? ta->r : NAN, ta ? bound(*ta, false) : NAN, b, tb ? tb->r : NAN,
+                  tb ? bound(*tb, true) : NAN);
+    return {PixelClass::kDefect, text};
+}
+
+// Section: the runs.
+
+struct Tally {
+    std::size_t views = 0, covered = 0, equal = 0, tie = 0, edge = 0, defect = 0;
+    // The ties between triangles whose exact depths are equal there
+    // (overlapping coplanar faces, as game levels have): no depth precision
+    // decides those, only each backend's rounding.
+    std::size_t coplanar = 0;
+    // Where the two differ, whose id the BVH's ray (DESIGN.md's ray of the
+    // pixel) hits: soft's, GL's, or another.
+    std::size_t bvh_soft = 0, bvh_gl = 0, bvh_other = 0;
+
+    Tally& operator+=(const Tally& o) {
+        views += o.views;
+        covered += o.covered;
+        equal += o.equal;
+        tie += o.tie;
+        edge += o.edge;
+        defect += o.defect;
+        coplanar += o.coplanar;
+        bvh_soft += o.bvh_soft;
+        bvh_gl += o.bvh_gl;
+        bvh_other += o.bvh_other;
+        return *this;
+    }
+    [[nodiscard]] double equal_share() const {
+        return covered ? double(equal) / double(covered) : 1.0;
+    }
+    // The same counting coplanar ties as equal.
+    [[nodiscard]] double equal_or_coplanar_share() const {
+        return covered ? double(equal + coplanar) / double(covered) : 1.0;
+    }
+};
+
+void print_header() {
+    std::printf("%-15s %-6s %-5s %-3s %-6s %5s %9s %10s %6s %6s %6s %6s | %6s %6s %6s\n", "scene",
+                "kind", "size", "z", "gl", "views", "covered", "equal", "tie", "(copl)", "edge",
+                "defect", "bvh:s", "bvh:gl", "other");
+}
+
+void print_row(const std::string& scene, const std::string& kind, const std::string& size,
+               const std::string& z, const std::string& gl, const Tally& t) {
+    std::printf(
+        "%-15s %-6s %-5s %-3s %-6s %5zu %9zu %9.5f%% %6zu %6zu %6zu %6zu | %6zu %6zu %6zu\n",
+        scene.c_str(), kind.c_str(), size.c_str(), z.c_str(), gl.c_str(), t.views, t.covered,
+        100.0 * t.equal_share(), t.tie, t.coplanar, t.edge, t.defect, t.bvh_soft, t.bvh_gl,
+        t.bvh_other);
+}
+
+struct DifferentialView {
+    std::string kind;  // camera, point, area
+    int size;
+    TestView view;
+    ItemBuffer soft;
+};
+
+struct DifferentialScene {
+    std::string name;
+    scene::Scene scene;
+    std::unique_ptr<ItemSet> items;
+    std::unique_ptr<tracer::Bvh> bvh;
+    std::vector<DifferentialView> views;
+};
+
+bool empty(const ItemBuffer& b) {
+    return std::all_of(b.ids.begin(), b.ids.end(), [](std::uint32_t id) { return id == kNoItem; });
+}
+
+// Views per kind at each size: fewer at 512^2, where one render costs what
+// sixteen at 128^2 do.
+constexpr std::array<int, 4> kSizes = {32, 64, 128, 512};
+constexpr std::array<int, 4> kViewsPerKind = {6, 6, 6, 2};
+
+// The scenes, their views and SoftRenderer's pictures of them, once for
+// every test of the suite.
+class GlDifferential : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        scenes_ = new std::vector<DifferentialScene>();
+        TestRng rng(91);
+        SoftRenderer soft;
+        auto add = [&](std::string name, scene::Scene s,
+                       const std::vector<scene::Viewpoint>& viewpoints) {
+            DifferentialScene d;
+            d.name = std::move(name);
+            d.scene = std::move(s);
+            d.items = std::make_unique<ItemSet>(d.scene);
+            d.bvh = std::make_unique<tracer::Bvh>(d.scene);
+            std::size_t next_viewpoint = 0;
+            for (std::size_t k = 0; k < kSizes.size(); ++k) {
+                const int n = kSizes[k];
+                for (int v = 0; v < kViewsPerKind[k]; ++v) {
+                    const auto& vp = viewpoints[next_viewpoint++ % viewpoints.size()];
+                    d.views.push_back({"camera",
+                                       n,
+                                       rc5d::testing::camera_test_view(d.scene, vp, n, n, "view"),
+                                       {}});
+                    d.views.push_back({"point",
+                                       n,
+                                       rc5d::testing::point_sample_test_view(d.scene, rng, n, n),
+                                       {}});
+                    d.views.push_back(
+                        {"area", n, rc5d::testing::area_sample_test_view(d.scene, rng, n, n), {}});
+                }
+            }
+            for (DifferentialView& v : d.views) {
+                // A random cell's view may see nothing (an exit face of the
+                // root box looks out of the scene): draw another, a few times.
+                soft.render(*d.items, v.view.view, v.soft);
+                for (int retry = 0; retry < 8 && v.kind != "camera" && empty(v.soft); ++retry) {
+                    v.view =
+                        v.kind == "point"
+                            ? rc5d::testing::point_sample_test_view(d.scene, rng, v.size, v.size)
+                            : rc5d::testing::area_sample_test_view(d.scene, rng, v.size, v.size);
+                    soft.render(*d.items, v.view.view, v.soft);
+                }
+            }
+            scenes_->push_back(std::move(d));
+        };
+        scene::RoomsScene rooms = scene::generate_rooms({});
+        add("rooms", std::move(rooms.scene), rooms.views);
+        for (const char* name :
+             {"oa_dm1", "oa_dm2", "oa_dm5", "islandctf", "stanford-bunny", "teapot"}) {
+            const auto path = rc5d::testing::shared_scene(std::string(name) + ".obj");
+            if (!path) continue;
+            add(name, scene::load_obj(*path),
+                scene::load_views(path->parent_path() / (std::string(name) + ".views")));
+        }
+        if (scenes_->size() == 1) {
+            std::printf("shared scenes not found in %s: the rooms scene only\n",
+                        rc5d::testing::shared_scenes_dir().c_str());
+        }
+    }
+    static void TearDownTestSuite() {
+        delete scenes_;
+        scenes_ = nullptr;
+    }
+
+    // Runs backend `context` in both depth modes over every view, prints
+    // the table, fails on defects and on too few equal pixels with 32f.
+    static void run(const std::string& context) {
+        std::map<std::string, Tally> summary;  // scene, z
+        std::vector<std::string> defects;
+        print_header();
+        for (const GlDepth depth : {GlDepth::k32f, GlDepth::k24}) {
+            const std::string z(gl_depth_name(depth));
+            const std::unique_ptr<Renderer> gl = make_renderer(context, {.gl_depth = depth});
+            for (const DifferentialScene& s : *scenes_) {
+                std::map<std::pair<std::string, int>, Tally> rows;
+                for (const DifferentialView& v : s.views) {
+                    ItemBuffer got;
+                    gl->render(*s.items, v.view.view, got);
+                    Tally& t = rows[{v.kind, v.size}];
+                    t.views += 1;
+                    tally(s, v, got, depth, t, defects);
+                }
+                Tally scene_total;
+                for (const std::string kind : {"camera", "point", "area"}) {
+                    for (const int size : kSizes) {
+                        const Tally& t = rows[{kind, size}];
+                        print_row(s.name, kind, std::to_string(size), z, context, t);
+                        scene_total += t;
+                    }
+                }
+                summary[s.name + " " + z] += scene_total;
+            }
+        }
+        std::printf("summary (%s):\n", context.c_str());
+        print_header();
+        Tally all[2];
+        std::vector<std::string> targets;
+        for (const GlDepth depth : {GlDepth::k32f, GlDepth::k24}) {
+            const std::string z(gl_depth_name(depth));
+            for (const DifferentialScene& s : *scenes_) {
+                const Tally& t = summary[s.name + " " + z];
+                print_row(s.name, "all", "all", z, context, t);
+                all[depth == GlDepth::k24] += t;
+                // The target, 99.98% equal with 32f, is printed; what depth
+                // precision decides (ties between faces that are not
+                // coplanar) must stay within its 0.02%.
+                if (depth == GlDepth::k32f) {
+                    targets.push_back(s.name + (t.equal_share() >= 0.9998 ? ": met" : ": not met") +
+                                      " (" + std::to_string(t.covered - t.equal) +
+                                      " differing: " + std::to_string(t.coplanar) + " coplanar, " +
+                                      std::to_string(t.edge) + " edge, " +
+                                      std::to_string(t.tie - t.coplanar) + " other ties)");
+                    EXPECT_LE(double(t.tie - t.coplanar), 0.0002 * double(t.covered))
+                        << s.name << ": depth ties between faces that are not coplanar";
+                }
+            }
+            print_row("all", "all", "all", z, context, all[depth == GlDepth::k24]);
+        }
+        std::printf("target, 99.98%% of covered pixels equal with 32f (%s):\n", context.c_str());
+        for (const std::string& line : targets) std::printf("  %s\n", line.c_str());
+        EXPECT_EQ(all[0].defect + all[1].defect, 0u);
+        for (std::size_t k = 0; k < defects.size() && k < 10; ++k) {
+            ADD_FAILURE() << "defect: " << defects[k];
+        }
+    }
+
+private:
+    static void tally(const DifferentialScene& s, const DifferentialView& v, const ItemBuffer& gl,
+                      GlDepth depth, Tally& t, std::vector<std::string>& defects) {
+        const View& view = v.view.view;
+        const DepthModel model(s.scene, view);
+        const rc5d::testing::PixelCheck edges(s.scene, view);
+        for (int j = 0; j < view.height; ++j) {
+            for (int i = 0; i < view.width; ++i) {
+                const std::uint32_t a = v.soft.id_at(i, j), b = gl.id_at(i, j);
+                if (a == kNoItem && b == kNoItem) continue;
+                ++t.covered;
+                if (a == b) {
+                    ++t.equal;
+                    continue;
+                }
+                const std::uint32_t truth = s.bvh->closest_hit(v.view.pixel_ray(i, j)).id;
+                ++(truth == a ? t.bvh_soft : truth == b ? t.bvh_gl : t.bvh_other);
+                const Judgement judgement = classify(model, edges, depth, a, b, i, j);
+                switch (judgement.kind) {
+                    case PixelClass::kTie:
+                        ++t.tie;
+                        t.coplanar += judgement.coplanar ? 1 : 0;
+                        break;
+                    case PixelClass::kEdge:
+                        ++t.edge;
+                        break;
+                    case PixelClass::kDefect:
+                        ++t.defect;
+                        defects.push_back(s.name + " " + v.view.name + " " + v.kind + " " +
+                                          std::to_string(v.size) + " " +
+                                          std::string(gl_depth_name(depth)) + ": " +
+                                          judgement.detail);
+                        break;
+                    case PixelClass::kEqual:
+                        break;
+                }
+            }
+        }
+    }
+
+    static std::vector<DifferentialScene>* scenes_;
+};
+
+std::vector<DifferentialScene>* GlDifferential::scenes_ = nullptr;
+
+// A context the build lacks, or this machine cannot give, skips visibly.
+bool available(const std::string& context, std::string& why) {
+    try {
+        static_cast<void>(make_renderer(context));
+        return true;
+    } catch (const Error& e) {
+        why = e.what();
+        return false;
+    }
+}
+
+TEST_F(GlDifferential, EglMatchesSoftButForTiesAndEdges) {
+    std::string why;
+    if (!available("egl", why)) GTEST_SKIP() << "no egl backend here: " << why;
+    run("egl");
+}
+
+TEST_F(GlDifferential, OsmesaMatchesSoftButForTiesAndEdges) {
+    std::string why;
+    if (!available("osmesa", why)) GTEST_SKIP() << "no osmesa backend here: " << why;
+    run("osmesa");
+}
+
+// Two walls 2 units away, the nearer 4e-6 nearer, in a view whose near
+// plane is 1e-4 away: their classic window depths differ by 1e-10, far
+// below 24 bits, their reversed depths by 6e-6 relative, far above float's
+// rounding. The farther wall has the smaller ids, so where 24 bits tie, it
+// wins.
+TEST_F(GlDifferential, ReversedFloatDepthSeparatesWhat24BitsCannot) {
+    std::vector<glm::vec3> positions;
+    std::vector<scene::Triangle> triangles;
+    for (const float x : {2.0f, 2.0f - 4e-6f}) {
+        const auto base = static_cast<std::uint32_t>(positions.size());
+        for (const float y : {-3.0f, 3.0f}) {
+            for (const float z : {-3.0f, 3.0f}) positions.emplace_back(x, y, z);
+        }
+        triangles.push_back({base, base + 1, base + 3});
+        triangles.push_back({base, base + 3, base + 2});
+    }
+    const scene::Scene walls(positions, triangles, "two walls");
+    const ItemSet items(walls);
+    PointSampleView p;
+    p.face = DirectionFace{0};
+    p.near = 1e-4;
+    p.far = 3.0;
+    const View view = p.view(64, 64);
+    auto near_wall_everywhere = [](const ItemBuffer& b) {
+        return std::all_of(b.ids.begin(), b.ids.end(), [](std::uint32_t id) { return id >= 2; });
+    };
+    ItemBuffer soft;
+    SoftRenderer().render(items, view, soft);
+    EXPECT_TRUE(near_wall_everywhere(soft));
+    int contexts = 0;
+    for (const char* context : {"egl", "osmesa"}) {
+        std::string why;
+        if (!available(context, why)) {
+            std::printf("no %s backend here: %s\n", context, why.c_str());
+            continue;
+        }
+        ++contexts;
+        ItemBuffer gl32, gl24;
+        make_renderer(context, {.gl_depth = GlDepth::k32f})->render(items, view, gl32);
+        make_renderer(context, {.gl_depth = GlDepth::k24})->render(items, view, gl24);
+        EXPECT_TRUE(near_wall_everywhere(gl32)) << context;
+        EXPECT_FALSE(near_wall_everywhere(gl24)) << context << ": 24 bits should not resolve it";
+        EXPECT_EQ(gl32.ids, soft.ids) << context;
+    }
+    if (contexts == 0) GTEST_SKIP() << "no OpenGL backend here";
+}
+
+}  // namespace
+}  // namespace rc5d::raster
