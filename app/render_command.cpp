@@ -30,6 +30,7 @@ struct RenderOptions {
     std::string scene;
     std::string accel = "bvh";
     std::string backend = "soft";
+    std::string gl_depth = "32f";
     std::string views;
     int view_index = 0;
     std::string eye, dir, up;
@@ -102,9 +103,15 @@ int run_render(const RenderOptions& o, CLI::App& command) {
     if (!use_raster && command.count("--backend") > 0) {
         throw_bad_input("--backend", "applies to --accel raster only");
     }
+    if (command.count("--gl-depth") > 0 && (!use_raster || o.backend == "soft")) {
+        throw_bad_input("--gl-depth", "applies to --accel raster --backend egl|osmesa only");
+    }
     // Before the scene is loaded: an unknown or missing backend fails fast.
     std::unique_ptr<raster::Renderer> renderer;
-    if (use_raster) renderer = raster::make_renderer(o.backend);
+    if (use_raster) {
+        renderer =
+            raster::make_renderer(o.backend, {.gl_depth = raster::parse_gl_depth(o.gl_depth)});
+    }
     const scene::Viewpoint view = choose_viewpoint(o, command);
     check_output_path(o.output);
     if (!o.ids_out.empty()) check_output_path(o.ids_out);
@@ -234,8 +241,14 @@ Subcommand add_render_command(CLI::App& app) {
                   "rasteriser, see --backend)")
         ->check(CLI::IsMember({"naive", "bvh", "raster"}))
         ->capture_default_str();
-    c->add_option("--backend", options->backend, "Rasteriser for --accel raster: soft or osmesa")
-        ->check(CLI::IsMember({"soft", "osmesa"}))
+    c->add_option("--backend", options->backend,
+                  "Rasteriser for --accel raster: soft (ours), egl or osmesa (OpenGL)")
+        ->check(CLI::IsMember({"soft", "egl", "osmesa"}))
+        ->capture_default_str();
+    c->add_option("--gl-depth", options->gl_depth,
+                  "Depth buffer of --backend egl|osmesa: 32f (reversed float, as a GPU at its "
+                  "most precise) or 24 (classic fixed point)")
+        ->check(CLI::IsMember({"32f", "24"}))
         ->capture_default_str();
     c->add_option("--views", options->views, "Views file (px py pz dx dy dz ux uy uz fovy a line)");
     c->add_option("--view", options->view_index, "Which view of the file, from 0")

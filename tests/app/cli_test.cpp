@@ -271,15 +271,15 @@ TEST_F(Cli, RasterRenderingMatchesRayCastingAlmostEverywhere) {
                    dir_ / "bvh.png", "--ids-out", bvh_ids})
                   .exit_code,
               0);
-    for (const char* backend : {"soft", "osmesa"}) {
+    for (const char* backend : {"soft", "egl", "osmesa"}) {
         const std::string ids = dir_ / (std::string(backend) + ".ids");
         const RunResult r =
             run({"render", scene_, "--views", views_, "--view", "2", "--size", "64x48", "--accel",
                  "raster", "--backend", backend, "-o", dir_ / (std::string(backend) + ".png"),
                  "--ids-out", ids, "--info"});
-        if (std::string(backend) == "osmesa" && r.exit_code == 1 &&
-            r.err.find("no OSMesa backend") != std::string::npos) {
-            continue;  // a build without libosmesa6-dev says so clearly; nothing more to check
+        if (r.exit_code == 1 && (r.err.find("no OSMesa backend") != std::string::npos ||
+                                 r.err.find("no EGL backend") != std::string::npos)) {
+            continue;  // a build without the GL packages says so clearly; nothing more to check
         }
         ASSERT_EQ(r.exit_code, 0) << r.err;
         EXPECT_NE(r.out.find(std::string("raster: ") + backend + ", 64 x 48"), std::string::npos)
