@@ -34,7 +34,7 @@ void EglRenderer::render(const ItemSet& items, const View& view, ItemBuffer& out
 GlDepth EglRenderer::depth() const { return drawer_->depth(); }
 
 std::string EglRenderer::description() const {
-    return context_->platform() + ": " + drawer_->description();
+    return "egl, " + context_->platform() + ": " + drawer_->description();
 }
 
 }  // namespace rc5d::raster

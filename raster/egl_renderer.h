@@ -31,8 +31,8 @@ public:
     using Renderer::render;
     void render(const ItemSet& items, const View& view, ItemBuffer& out) override;
     [[nodiscard]] GlDepth depth() const;
-    // The EGL platform, the OpenGL renderer and version.
-    [[nodiscard]] std::string description() const;
+    // "egl", the EGL platform, the OpenGL renderer and version.
+    [[nodiscard]] std::string description() const override;
 
 private:
     std::unique_ptr<EglContext> context_;

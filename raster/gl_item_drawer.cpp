@@ -1,7 +1,6 @@
 #include "raster/gl_item_drawer.h"
 
 #include <cstddef>
-#include <cstring>
 #include <string_view>
 
 #include "common/error.h"
@@ -164,11 +163,18 @@ void GlItemDrawer::draw(const ItemSet& items, const View& view, ItemBuffer& out)
 
     // Column-major, as glm keeps it; the reversed depth row formed in double
     // (SoftRenderer's ViewConstants does the same), so that w - z does not
-    // cancel in float.
+    // cancel in float. The y row is negated (exactly): OpenGL's window y then
+    // runs down the picture as our rows do, so framebuffer row 0 is our row 0
+    // and the rasteriser's fill rule (llvmpipe's, like SoftRenderer's, gives
+    // a pixel centre on a horizontal edge to the triangle below it in that
+    // frame) and its snapping see the very positions SoftRenderer does. In
+    // GL's own y-up frame the pixels on shared horizontal edges would go to
+    // the other triangle.
     const glm::dmat4& clip = view.world_to_clip;
     float matrix[16];
     for (int c = 0; c < 4; ++c) {
         for (int r = 0; r < 4; ++r) matrix[c * 4 + r] = static_cast<float>(clip[c][r]);
+        matrix[c * 4 + 1] = -matrix[c * 4 + 1];
         if (depth_ == GlDepth::k32f) {
             matrix[c * 4 + 2] = static_cast<float>(0.5 * (clip[c][3] - clip[c][2]));
         }
@@ -207,30 +213,21 @@ void GlItemDrawer::draw(const ItemSet& items, const View& view, ItemBuffer& out)
     }
 
     const std::size_t pixels = std::size_t(w) * std::size_t(h);
-    ids_.resize(pixels);
+    out.width = w;
+    out.height = h;
+    out.ids.resize(pixels);
     gl_.PixelStorei(GL_PACK_ALIGNMENT, 4);
-    gl_.ReadPixels(0, 0, w, h, GL_RED_INTEGER, GL_UNSIGNED_INT, ids_.data());
+    gl_.ReadPixels(0, 0, w, h, GL_RED_INTEGER, GL_UNSIGNED_INT, out.ids.data());
     if (out.with_depth) {
         depths_.resize(pixels);
         gl_.ReadPixels(0, 0, w, h, GL_DEPTH_COMPONENT, GL_FLOAT, depths_.data());
     }
     check_error("rendering");
 
-    // OpenGL's row 0 is the bottom one; ours is the top. ItemBuffer's depth
-    // is the classic window depth, 1 where empty.
-    out.width = w;
-    out.height = h;
-    out.ids.resize(pixels);
+    // ItemBuffer's depth is the classic window depth, 1 where empty.
     out.depth.resize(out.with_depth ? pixels : 0);
-    for (int j = 0; j < h; ++j) {
-        const std::size_t gl_row = std::size_t(h - 1 - j) * std::size_t(w);
-        const std::size_t row = std::size_t(j) * std::size_t(w);
-        std::memcpy(&out.ids[row], &ids_[gl_row], std::size_t(w) * sizeof(std::uint32_t));
-        if (!out.with_depth) continue;
-        for (int i = 0; i < w; ++i) {
-            const float d = depths_[gl_row + std::size_t(i)];
-            out.depth[row + std::size_t(i)] = reversed ? 1.0f - d : d;
-        }
+    for (std::size_t p = 0; p < out.depth.size(); ++p) {
+        out.depth[p] = reversed ? 1.0f - depths_[p] : depths_[p];
     }
 }
 

@@ -4,7 +4,9 @@
 // creation, so that both context APIs share it unchanged.
 //
 // The request is the one SoftRenderer gets: the view's matrix (in double on
-// the CPU, uploaded as float as SoftRenderer rounds it), the same viewport,
+// the CPU, uploaded as float as SoftRenderer rounds it, its y row negated
+// so that window y runs down the rows as SoftRenderer's does: the fill rule
+// then splits shared edges as SoftRenderer does), the same viewport,
 // nothing but the depth test (no blending, dithering, multisampling or
 // culling), the id written as an unsigned integer into a GL_R32UI
 // attachment cleared to kNoItem. The items are drawn in ascending id order:
@@ -73,7 +75,6 @@ private:
         std::uint32_t id;
     };
     std::vector<Vertex> vertices_;
-    std::vector<std::uint32_t> ids_;
     std::vector<float> depths_;
 };
 

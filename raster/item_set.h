@@ -5,7 +5,7 @@
 // coherent order (Morton order of their boxes' centres, unless the ids' own
 // order gives smaller batch boxes), so ids() is not sorted; by_id() gives
 // them in ascending id order, which a renderer whose depth test lets the
-// earlier of equal depths win (OpenGL's LESS) must draw in. Degenerate
+// earlier of equal depths win (OpenGL's LESS and GREATER) must draw in. Degenerate
 // triangles are left out: nothing reports them. Build once per candidate
 // set, render it from many views.
 #pragma once

@@ -31,6 +31,6 @@ void OsmesaRenderer::render(const ItemSet& items, const View& view, ItemBuffer& 
 }
 
 GlDepth OsmesaRenderer::depth() const { return drawer_->depth(); }
-const std::string& OsmesaRenderer::description() const { return drawer_->description(); }
+std::string OsmesaRenderer::description() const { return "osmesa: " + drawer_->description(); }
 
 }  // namespace rc5d::raster

@@ -33,8 +33,8 @@ public:
     using Renderer::render;
     void render(const ItemSet& items, const View& view, ItemBuffer& out) override;
     [[nodiscard]] GlDepth depth() const;
-    // The OpenGL renderer and version (GlItemDrawer::description).
-    [[nodiscard]] const std::string& description() const;
+    // "osmesa", the OpenGL renderer and version.
+    [[nodiscard]] std::string description() const override;
 
 private:
     std::unique_ptr<OsmesaContext> context_;

@@ -21,6 +21,9 @@ class Renderer {
 public:
     virtual ~Renderer() = default;
     [[nodiscard]] virtual std::string_view name() const = 0;
+    // What draws: the name, and for the OpenGL backends the platform, the GL
+    // renderer and its version (whether llvmpipe or a GPU answered).
+    [[nodiscard]] virtual std::string description() const { return std::string(name()); }
     // Draws `items` as seen by `view` into `out` (resized and cleared):
     // per pixel the nearest item, on equal depth the smaller id.
     virtual void render(const ItemSet& items, const View& view, ItemBuffer& out) = 0;
