@@ -1,7 +1,8 @@
 // SoftRenderer against OpenGL (GlItemDrawer under EGL and under OSMesa, in
-// both depth modes) on the very same requests: the scenes' own views and
-// point-sample and area-sample views of random cells at 32^2, 64^2, 128^2
-// and 512^2. Every pixel is equal or falls in one named class (see
+// both depth modes) on the very same requests: the scenes' own views (with
+// the raster tests' depth range, and with `rc5d-cpu render`'s far deeper
+// one) and point-sample and area-sample views of random cells at 32^2,
+// 64^2, 128^2 and 512^2, whole scenes. Every pixel is equal or falls in one named class (see
 // classify() below): a depth tie, an edge pixel, or a defect. The tests
 // print the table and fail on any defect. They print too whether each scene
 // meets the target of 99.98% of its covered pixels equal with
@@ -104,7 +105,7 @@ public:
     // - Clip coordinates: each row is the double matrix rounded to float, then
     //   three products and three sums in float, so a corner's row value is
     //   off by at most 8u times the sum of its terms' magnitudes (S). A
-    //   corner's r = e / w is then off by 8u (S_e + |r| S_w) / w + u, its
+    //   corner's r = e / w is then off by 8u (S_e + |r| S_w) / w + u |r|, its
     //   classic window depth (z / w + 1) / 2 by 8u (S_z + |z / w| S_w) / 2w
     //   + u. Interpolation between the corners with weights in [0, 1] keeps
     //   the largest corner's error. Corners that clipping replaces (behind
@@ -153,8 +154,8 @@ public:
             }
             const double r = e / w;
             big_r = std::max(big_r, std::abs(r));
-            vertex_r =
-                std::max(vertex_r, 8 * kFloatEps * (s[4] + std::abs(r) * s[3]) / w + kFloatEps);
+            vertex_r = std::max(vertex_r, 8 * kFloatEps * (s[4] + std::abs(r) * s[3]) / w +
+                                              kFloatEps * std::abs(r));
             vertex_24 = std::max(
                 vertex_24, 8 * kFloatEps * (s[2] + std::abs(z / w) * s[3]) / (2 * w) + kFloatEps);
             const double x = row(0, p) / w, y = row(1, p) / w;
@@ -331,7 +332,8 @@ void print_row(const std::string& scene, const std::string& kind, const std::str
 }
 
 struct DifferentialView {
-    std::string kind;  // camera, point, area
+    // camera (camera_test_view), render (render_test_view), point, area
+    std::string kind;
     int size;
     TestView view;
     ItemBuffer soft;
@@ -344,6 +346,27 @@ struct DifferentialScene {
     std::unique_ptr<tracer::Bvh> bvh;
     std::vector<DifferentialView> views;
 };
+
+// A scene's viewpoint as `rc5d-cpu render --accel raster` draws it: the
+// near plane at 1e-5 of the far one, which lies just past the scene's
+// farthest corner (app/render_command.cpp), a far deeper range than
+// camera_test_view's: where a classic depth buffer runs out of precision.
+TestView render_test_view(const scene::Scene& s, const scene::Viewpoint& vp, int w, int h) {
+    const scene::PinholeCamera camera(vp, w, h);
+    double far = 0.0;
+    const Aabb& b = s.bounds();
+    for (int corner = 0; corner < 8; ++corner) {
+        const glm::dvec3 p(corner & 1 ? b.hi.x : b.lo.x, corner & 2 ? b.hi.y : b.lo.y,
+                           corner & 4 ? b.hi.z : b.lo.z);
+        far = std::max(far, glm::dot(p - camera.eye(), camera.forward()));
+    }
+    far = std::max(far * 1.01, 1e-30);
+    TestView t;
+    t.name = "render view";
+    t.view = camera_view(camera, far * 1e-5, far);
+    t.pixel_ray = [camera](int i, int j) { return camera.ray(i, j); };
+    return t;
+}
 
 bool empty(const ItemBuffer& b) {
     return std::all_of(b.ids.begin(), b.ids.end(), [](std::uint32_t id) { return id == kNoItem; });
@@ -378,6 +401,7 @@ protected:
                                        n,
                                        rc5d::testing::camera_test_view(d.scene, vp, n, n, "view"),
                                        {}});
+                    d.views.push_back({"render", n, render_test_view(d.scene, vp, n, n), {}});
                     d.views.push_back({"point",
                                        n,
                                        rc5d::testing::point_sample_test_view(d.scene, rng, n, n),
@@ -424,10 +448,11 @@ protected:
     static void run(const std::string& context) {
         std::map<std::string, Tally> summary;  // scene, z
         std::vector<std::string> defects;
-        print_header();
         for (const GlDepth depth : {GlDepth::k32f, GlDepth::k24}) {
             const std::string z(gl_depth_name(depth));
             const std::unique_ptr<Renderer> gl = make_renderer(context, {.gl_depth = depth});
+            std::printf("%s, --gl-depth %s\n", gl->description().c_str(), z.c_str());
+            print_header();
             for (const DifferentialScene& s : *scenes_) {
                 std::map<std::pair<std::string, int>, Tally> rows;
                 for (const DifferentialView& v : s.views) {
@@ -438,7 +463,7 @@ protected:
                     tally(s, v, got, depth, t, defects);
                 }
                 Tally scene_total;
-                for (const std::string kind : {"camera", "point", "area"}) {
+                for (const std::string kind : {"camera", "render", "point", "area"}) {
                     for (const int size : kSizes) {
                         const Tally& t = rows[{kind, size}];
                         print_row(s.name, kind, std::to_string(size), z, context, t);
@@ -549,15 +574,12 @@ TEST_F(GlDifferential, OsmesaMatchesSoftButForTiesAndEdges) {
     run("osmesa");
 }
 
-// Two walls 2 units away, the nearer 4e-6 nearer, in a view whose near
-// plane is 1e-4 away: their classic window depths differ by 1e-10, far
-// below 24 bits, their reversed depths by 6e-6 relative, far above float's
-// rounding. The farther wall has the smaller ids, so where 24 bits tie, it
-// wins.
-TEST_F(GlDifferential, ReversedFloatDepthSeparatesWhat24BitsCannot) {
+// Two walls facing the eye along +X, at x = far_x (ids 0, 1) and near_x
+// (ids 2, 3), each two triangles over y, z in [-3, 3].
+scene::Scene two_walls(float far_x, float near_x) {
     std::vector<glm::vec3> positions;
     std::vector<scene::Triangle> triangles;
-    for (const float x : {2.0f, 2.0f - 4e-6f}) {
+    for (const float x : {far_x, near_x}) {
         const auto base = static_cast<std::uint32_t>(positions.size());
         for (const float y : {-3.0f, 3.0f}) {
             for (const float z : {-3.0f, 3.0f}) positions.emplace_back(x, y, z);
@@ -565,13 +587,67 @@ TEST_F(GlDifferential, ReversedFloatDepthSeparatesWhat24BitsCannot) {
         triangles.push_back({base, base + 1, base + 3});
         triangles.push_back({base, base + 3, base + 2});
     }
-    const scene::Scene walls(positions, triangles, "two walls");
-    const ItemSet items(walls);
+    return scene::Scene(positions, triangles, "two walls");
+}
+
+// A view from the origin along +X whose near plane is 1e-4 away.
+View walls_view() {
     PointSampleView p;
     p.face = DirectionFace{0};
     p.near = 1e-4;
     p.far = 3.0;
-    const View view = p.view(64, 64);
+    return p.view(64, 64);
+}
+
+// The classes themselves: a picture that shows the far wall where the near
+// one is 0.5 nearer is all defects but the pixels on the walls' diagonals
+// (edges); one that shows nothing is all defects; with walls 4e-5 apart
+// (reversed depths 1e-9 apart, the bounds' 2e-10 for float and 6e-8 for 24
+// bits) the far wall is a tie for a 24-bit buffer, and still a defect for
+// 32f.
+TEST_F(GlDifferential, ClassifierNamesPlantedErrors) {
+    const View view = walls_view();
+    auto count = [&](const scene::Scene& walls, GlDepth depth, std::uint32_t shown) {
+        const DepthModel model(walls, view);
+        const rc5d::testing::PixelCheck edges(walls, view);
+        ItemBuffer soft;
+        SoftRenderer().render(ItemSet(walls), view, soft);
+        std::map<PixelClass, int> classes;
+        for (int j = 0; j < view.height; ++j) {
+            for (int i = 0; i < view.width; ++i) {
+                // The far wall's triangle on the same side of the diagonal.
+                const std::uint32_t a = soft.id_at(i, j);
+                const std::uint32_t b = shown == kNoItem ? kNoItem : a - 2;
+                ++classes[classify(model, edges, depth, a, b, i, j).kind];
+            }
+        }
+        return classes;
+    };
+    const int pixels = view.width * view.height;
+    const scene::Scene apart = two_walls(2.0f, 1.5f);
+    for (const GlDepth depth : {GlDepth::k32f, GlDepth::k24}) {
+        auto far = count(apart, depth, 0);
+        EXPECT_EQ(far[PixelClass::kDefect] + far[PixelClass::kEdge], pixels);
+        EXPECT_LE(far[PixelClass::kEdge], 2 * view.width);
+        auto none = count(apart, depth, kNoItem);
+        EXPECT_EQ(none[PixelClass::kDefect] + none[PixelClass::kEdge], pixels);
+    }
+    const scene::Scene close = two_walls(2.0f, 2.0f - 4e-5f);
+    auto close_24 = count(close, GlDepth::k24, 0);
+    EXPECT_EQ(close_24[PixelClass::kTie] + close_24[PixelClass::kEdge], pixels);
+    auto close_32 = count(close, GlDepth::k32f, 0);
+    EXPECT_EQ(close_32[PixelClass::kDefect] + close_32[PixelClass::kEdge], pixels);
+}
+
+// Two walls 2 units away, the nearer 4e-6 nearer, in a view whose near
+// plane is 1e-4 away: their classic window depths differ by 1e-10, far
+// below 24 bits, their reversed depths by 6e-6 relative, far above float's
+// rounding. The farther wall has the smaller ids, so where 24 bits tie, it
+// wins.
+TEST_F(GlDifferential, ReversedFloatDepthSeparatesWhat24BitsCannot) {
+    const scene::Scene walls = two_walls(2.0f, 2.0f - 4e-6f);
+    const ItemSet items(walls);
+    const View view = walls_view();
     auto near_wall_everywhere = [](const ItemBuffer& b) {
         return std::all_of(b.ids.begin(), b.ids.end(), [](std::uint32_t id) { return id >= 2; });
     };
@@ -592,6 +668,47 @@ TEST_F(GlDifferential, ReversedFloatDepthSeparatesWhat24BitsCannot) {
         EXPECT_TRUE(near_wall_everywhere(gl32)) << context;
         EXPECT_FALSE(near_wall_everywhere(gl24)) << context << ": 24 bits should not resolve it";
         EXPECT_EQ(gl32.ids, soft.ids) << context;
+    }
+    if (contexts == 0) GTEST_SKIP() << "no OpenGL backend here";
+}
+
+// Four rectangles meeting on a row and a column of pixel centres, each two
+// triangles, seen by an orthographic view: which triangle takes the pixels
+// on a shared edge is the fill rule alone, and OpenGL must split them as
+// SoftRenderer does (the drawer's window y runs down the rows for this).
+TEST_F(GlDifferential, SharedEdgesOnPixelCentresSplitAsSoftDoes) {
+    constexpr int kSize = 16;
+    const float zc = (5 + 0.5f) / kSize, yc = (9 + 0.5f) / kSize;
+    std::vector<glm::vec3> positions;
+    std::vector<scene::Triangle> triangles;
+    auto rectangle = [&](float y0, float y1, float z0, float z1) {
+        const auto base = static_cast<std::uint32_t>(positions.size());
+        positions.insert(positions.end(), {{2, y0, z0}, {2, y1, z0}, {2, y0, z1}, {2, y1, z1}});
+        triangles.push_back({base, base + 1, base + 3});
+        triangles.push_back({base, base + 3, base + 2});
+    };
+    rectangle(-1, yc, -1, zc);
+    rectangle(yc, 2, -1, zc);
+    rectangle(-1, yc, zc, 2);
+    rectangle(yc, 2, zc, 2);
+    const scene::Scene quads(positions, triangles, "four rectangles");
+    AreaSampleView a;  // rays along +X from the face x = 1 of the unit box
+    a.face = DirectionFace{0};
+    a.far = 10;
+    const View view = a.view(kSize, kSize);
+    const ItemSet items(quads);
+    ItemBuffer soft;
+    SoftRenderer().render(items, view, soft);
+    int contexts = 0;
+    for (const char* context : {"egl", "osmesa"}) {
+        std::string why;
+        if (!available(context, why)) continue;
+        ++contexts;
+        for (const GlDepth depth : {GlDepth::k32f, GlDepth::k24}) {
+            ItemBuffer gl;
+            make_renderer(context, {.gl_depth = depth})->render(items, view, gl);
+            EXPECT_EQ(gl.ids, soft.ids) << context << " " << gl_depth_name(depth);
+        }
     }
     if (contexts == 0) GTEST_SKIP() << "no OpenGL backend here";
 }
