@@ -34,7 +34,8 @@ void EglRenderer::render(const ItemSet& items, const View& view, ItemBuffer& out
 GlDepth EglRenderer::depth() const { return drawer_->depth(); }
 
 std::string EglRenderer::description() const {
-    return "egl, " + context_->platform() + ": " + drawer_->description();
+    return "egl, depth " + std::string(gl_depth_name(drawer_->depth())) + ", " +
+           context_->platform() + ": " + drawer_->description();
 }
 
 }  // namespace rc5d::raster

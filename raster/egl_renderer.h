@@ -31,7 +31,7 @@ public:
     using Renderer::render;
     void render(const ItemSet& items, const View& view, ItemBuffer& out) override;
     [[nodiscard]] GlDepth depth() const;
-    // "egl", the EGL platform, the OpenGL renderer and version.
+    // "egl", the depth mode, the EGL platform, the OpenGL renderer and version.
     [[nodiscard]] std::string description() const override;
 
 private:

@@ -31,6 +31,9 @@ void OsmesaRenderer::render(const ItemSet& items, const View& view, ItemBuffer& 
 }
 
 GlDepth OsmesaRenderer::depth() const { return drawer_->depth(); }
-std::string OsmesaRenderer::description() const { return "osmesa: " + drawer_->description(); }
+std::string OsmesaRenderer::description() const {
+    return "osmesa, depth " + std::string(gl_depth_name(drawer_->depth())) + ": " +
+           drawer_->description();
+}
 
 }  // namespace rc5d::raster

@@ -33,7 +33,7 @@ public:
     using Renderer::render;
     void render(const ItemSet& items, const View& view, ItemBuffer& out) override;
     [[nodiscard]] GlDepth depth() const;
-    // "osmesa", the OpenGL renderer and version.
+    // "osmesa", the depth mode, the OpenGL renderer and version.
     [[nodiscard]] std::string description() const override;
 
 private:

@@ -451,7 +451,7 @@ protected:
         for (const GlDepth depth : {GlDepth::k32f, GlDepth::k24}) {
             const std::string z(gl_depth_name(depth));
             const std::unique_ptr<Renderer> gl = make_renderer(context, {.gl_depth = depth});
-            std::printf("%s, --gl-depth %s\n", gl->description().c_str(), z.c_str());
+            std::printf("%s\n", gl->description().c_str());
             print_header();
             for (const DifferentialScene& s : *scenes_) {
                 std::map<std::pair<std::string, int>, Tally> rows;
