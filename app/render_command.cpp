@@ -182,6 +182,7 @@ int run_render(const RenderOptions& o, CLI::App& command) {
         if (use_raster) {
             std::printf("raster: %s, %d x %d in %.3f s\n", renderer->name().data(), width, height,
                         seconds(trace_start, trace_end));
+            if (o.backend != "soft") std::printf("  %s\n", renderer->description().c_str());
             if (const auto* soft = dynamic_cast<const raster::SoftRenderer*>(renderer.get())) {
                 const raster::SoftStats& st = soft->last_stats();
                 std::printf(

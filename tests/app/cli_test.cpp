@@ -284,6 +284,10 @@ TEST_F(Cli, RasterRenderingMatchesRayCastingAlmostEverywhere) {
         ASSERT_EQ(r.exit_code, 0) << r.err;
         EXPECT_NE(r.out.find(std::string("raster: ") + backend + ", 64 x 48"), std::string::npos)
             << r.out;
+        // The GL backends say what answered, in the default depth mode.
+        EXPECT_EQ(r.out.find(std::string(backend) + ", depth 32f") != std::string::npos,
+                  std::string(backend) != "soft")
+            << r.out;
         // Only our rasteriser reports what it did with the triangles.
         EXPECT_EQ(r.out.find("batches culled") != std::string::npos, std::string(backend) == "soft")
             << r.out;
