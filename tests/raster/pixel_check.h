@@ -21,11 +21,12 @@
 namespace rc5d::testing {
 
 inline constexpr double kEdgeTolerancePixels = 1.0 / 128.0;
-// Window depth ([0, 1]): OSMesa keeps 24 bits (6e-8), our float about the
-// same near 1. Both interpolate from vertices rounded to 1/256 pixel, so a
+// Window depth ([0, 1]): our float resolves about 6e-8 near 1 (as a 24-bit
+// buffer does). It interpolates from vertices rounded to 1/256 pixel, so a
 // triangle's depth may also be off by what its plane changes over a few
 // 1/256 pixel; disagreements are explained within kDepthTolerance plus the
-// change of either plane over kEdgeTolerancePixels.
+// change of either plane over kEdgeTolerancePixels. (The GL differential
+// test derives tighter bounds of its own: gl_differential_test.cpp.)
 inline constexpr double kDepthTolerance = 1e-5;
 
 class PixelCheck {
