@@ -70,5 +70,6 @@ rc5d_add_test_binary(raster_tests LABEL unit TIMEOUT 180 SOURCES
 target_link_libraries(raster_tests PRIVATE rc5d_raster rc5d_tracer)
 
 rc5d_add_test_binary(raster_differential_tests LABEL differential TIMEOUT 300 SOURCES
-    raster/comparison_test.cpp)
+    raster/comparison_test.cpp
+    raster/gl_differential_test.cpp)
 target_link_libraries(raster_differential_tests PRIVATE rc5d_raster rc5d_tracer)
