@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <functional>
 #include <memory>
 #include <string>
@@ -407,6 +408,12 @@ int main(int argc, char** argv) {
     using namespace rc5d::bench;
     benchmark::Initialize(&argc, argv);
     const auto scenes = load_scenes();
+    // RC5D_BENCH_ITERATIONS=n: soft/ cases render exactly n views each (in
+    // their fixed cycle), so that an instruction count (callgrind) is the
+    // same from run to run; Google Benchmark 1.7 has no such flag.
+    const char* iterations_env = std::getenv("RC5D_BENCH_ITERATIONS");
+    const benchmark::IterationCount fixed_iterations =
+        iterations_env != nullptr ? std::atoll(iterations_env) : 0;
     for (const auto& s : scenes) {
         for (std::uint32_t triangles : {1000u, 10000u, 0xFFFFFFFFu}) {
             const std::string subset = triangles == 0xFFFFFFFFu ? "all" : std::to_string(triangles);
@@ -427,7 +434,8 @@ int main(int argc, char** argv) {
                     const Case c{s.get(), views, triangles, size};
                     const std::string name =
                         s->name + "/" + kind + "/" + subset + "/" + std::to_string(size);
-                    benchmark::RegisterBenchmark(("soft/" + name).c_str(), soft, c);
+                    auto* b = benchmark::RegisterBenchmark(("soft/" + name).c_str(), soft, c);
+                    if (fixed_iterations > 0) b->Iterations(fixed_iterations);
 #if defined(RC5D_HAVE_OSMESA)
                     benchmark::RegisterBenchmark(("osmesa/" + name).c_str(), osmesa, c);
                     benchmark::RegisterBenchmark(("paired/" + name).c_str(), paired, c);
