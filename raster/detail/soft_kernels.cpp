@@ -356,391 +356,525 @@ struct StagedLanes {
 };
 
 // Front end: clip coordinates, route, and (for the fast route) projected and
-// snapped corners, for every triangle of the set. With `fb`, the one-pixel
-// triangles are drawn here and then, and not passed on.
+// snapped corners, for every triangle of the set; with a framebuffer, the
+// one-pixel triangles are drawn here and then, and not passed on. Its
+// stages, in order:
 //
-// In two stages: the triangles of a vector are transformed, culled and
-// snapped, and those still live (often half or fewer: outside the view, or
-// between pixel centres) are staged; the rest (depth, one-pixel drawing,
-// small set-up, the output) then runs on full vectors of staged ones. On
-// AVX-512 that is 3% to 9% of a render at 32^2 and 64^2.
+//   cull_batches     whole batches, on their boxes (BatchTests)
+//   transform        a vector of triangles: clip coordinates, outcodes and
+//                    routes (outcode, route)
+//   snap             their corners projected and snapped (project), and
+//                    those whose box holds no pixel centre culled
+//   stage            the lanes still live (often half or fewer: outside the
+//                    view, or between pixel centres) staged, so that the
+//                    rest runs on full vectors of them:
+//   load_staged      their depth and pixel box
+//   draw_one_pixel_triangles
+//   set_up_small     edge functions and depth planes of the small ones
+//   store_slots      binning: each triangle still live into the next slot,
+//                    with its route (set up later, set up here, or clipped)
+//                    and whether it is large (drawn block by block, first)
 //
 // kAffine: the view's last row is (0, 0, 0, 1), as an area sample's sheared
 // orthographic view has it, and every corner is finite. Then w is 1 exactly
 // at every corner ((0 x + 0 y) + 0 z + 1 rounds to 1), the divisions by it
 // are identities, and they are left out.
+
+using MF = hn::Mask<DF>;
+using MI = hn::Mask<DI>;
+
+// The view's constants, as vectors, for the front end's stages.
+struct FrontEndConstants {
+    VF m[4][4];  // ViewConstants::m
+    VF half_width, half_height, guard_x, guard_y;
+    VF half, scale, magic;     // 0.5, kSubpixelScale, kRoundMagic
+    VI round_up;               // kSubpixelScale - 1
+    VI last_column, last_row;  // of the viewport
+    VI iota;                   // 0, 1, 2, ...
+    // Whether a clip coordinate may overflow float or be NaN, which then
+    // has to be tested for.
+    bool check_finite;
+
+    FrontEndConstants(const ViewConstants& vc, const ItemSet& items) {
+        const DF df;
+        const DI di;
+        for (int r = 0; r < 4; ++r) {
+            for (int c = 0; c < 4; ++c) m[r][c] = hn::Set(df, vc.m[r][c]);
+        }
+        half_width = hn::Set(df, vc.half_width);
+        half_height = hn::Set(df, vc.half_height);
+        guard_x = hn::Set(df, vc.guard_x);
+        guard_y = hn::Set(df, vc.guard_y);
+        half = hn::Set(df, 0.5f);
+        scale = hn::Set(df, float(kSubpixelScale));
+        magic = hn::Set(df, kRoundMagic);
+        round_up = hn::Set(di, kSubpixelScale - 1);
+        last_column = hn::Set(di, vc.width - 1);
+        last_row = hn::Set(di, vc.height - 1);
+        iota = hn::Iota(di, 0);
+        // A clip coordinate is at most its matrix row's entries times the
+        // largest corner coordinate (1 for the last column), in magnitude,
+        // plus rounding: when the set's coordinates are finite and that is
+        // far below the float range, none can overflow or be NaN. (An
+        // infinite coordinate times a zero entry is NaN, which no bound
+        // catches: such a set is always tested.)
+        double largest_clip = 0.0;
+        for (int r = 0; r < 4; ++r) {
+            double sum = std::abs(double(vc.m[r][3]));
+            for (int col = 0; col < 3; ++col) {
+                sum += std::abs(double(vc.m[r][col])) * double(items.max_magnitude());
+            }
+            largest_clip = std::max(largest_clip, sum);
+        }
+        check_finite = !std::isfinite(items.max_magnitude()) || !(largest_clip < 1e37);
+    }
+};
+
+// Which batches of the group of Lanes() from `group` on may draw something
+// (`seen`), and which of those lie wholly inside the view (`inside`), as
+// bits. Batches whose box lies outside one of the view's planes, or
+// projects between pixel centres, hold only triangles that would draw
+// nothing: they are skipped, many at a time, before any of their corners
+// is read.
+struct VisibleBatches {
+    std::uint64_t seen = 0, inside = 0;
+};
+
+HWY_INLINE VisibleBatches cull_batches(const BatchTests& tests, const ViewConstants& vc,
+                                       const ItemSet& items, std::size_t group, bool check_finite,
+                                       SoftStats& stats) {
+    const DF df;
+    const std::size_t batches = items.batch_count();
+    const BatchTests::Boxes boxes = BatchTests::load(items, group);
+    const auto valid = hn::FirstN(df, batches - group);
+    const auto in_view = hn::AndNot(tests.outside(boxes), valid);
+    const auto seen = hn::AndNot(tests.between_centres(vc, boxes), in_view);
+    stats.culled_batches += std::min(hn::Lanes(df), batches - group) - hn::CountTrue(df, in_view);
+    stats.empty_batches += hn::CountTrue(df, in_view) - hn::CountTrue(df, seen);
+    VisibleBatches visible;
+    hn::StoreMaskBits(df, seen, reinterpret_cast<std::uint8_t*>(&visible.seen));
+    if (visible.seen == 0 || check_finite) return visible;
+    // (Wholly inside only where no coordinate can overflow.)
+    hn::StoreMaskBits(df, hn::And(seen, tests.inside(boxes)),
+                      reinterpret_cast<std::uint8_t*>(&visible.inside));
+    stats.inside_batches += std::size_t(std::popcount(visible.inside));
+    return visible;
+}
+
+// A vector of triangles' corners in clip space, e in place of z (to_clip).
+struct ClipCorners {
+    VF x[3], y[3], e[3], w[3];
+};
+
+// Row r of the clip transform at (x, y, z), in to_clip's order.
+HWY_INLINE VF clip_row(const FrontEndConstants& k, int r, VF x, VF y, VF z) {
+    return ((k.m[r][0] * x + k.m[r][1] * y) + k.m[r][2] * z) + k.m[r][3];
+}
+
+// What route decides for a vector of triangles: culled, or to be clipped
+// (meaningful where not culled); the other lanes are on the fast route.
+struct Routes {
+    MF culled, clip;
+};
+
+// The corners of the triangles from `base` on in clip space, and their
+// routes; lanes `valid` are the set's. With kInside (their batch lies
+// inside every plane of the view, and no coordinate can overflow) none is
+// culled or clipped: the outcodes are not computed, and e is left for
+// clip_e_row, which only vectors with a live lane need.
+template <bool kAffine, bool kInside>
+HWY_INLINE Routes transform(const FrontEndConstants& k, const ItemSet& items, std::size_t base,
+                            MF valid, ClipCorners& clip) {
+    const DF df;
+    const VF zero = hn::Zero(df);
+    // Bits of outcode, each set where every corner has it.
+    auto all_left = valid, all_right = valid, all_bottom = valid, all_top = valid, all_near = valid,
+         all_far = valid;
+    auto to_clip = hn::FirstN(df, 0), not_finite = hn::FirstN(df, 0);
+    for (int c = 0; c < 3; ++c) {
+        const VF x = hn::LoadU(df, items.corner(c, 0) + base);
+        const VF y = hn::LoadU(df, items.corner(c, 1) + base);
+        const VF z = hn::LoadU(df, items.corner(c, 2) + base);
+        clip.x[c] = clip_row(k, 0, x, y, z);
+        clip.y[c] = clip_row(k, 1, x, y, z);
+        clip.w[c] = kAffine ? hn::Set(df, 1.0f) : clip_row(k, 3, x, y, z);
+        if constexpr (kInside) continue;
+        clip.e[c] = clip_row(k, 2, x, y, z);
+        const VF cx = clip.x[c], cy = clip.y[c], ce = clip.e[c], cw = clip.w[c];
+        if (k.check_finite) {
+            not_finite =
+                hn::Or(not_finite, hn::Not(hn::And(hn::And(hn::IsFinite(cx), hn::IsFinite(cy)),
+                                                   hn::And(hn::IsFinite(ce), hn::IsFinite(cw)))));
+        }
+        const VF neg_w = hn::Neg(cw);
+        // Beyond the near plane, or at or behind the eye's plane (never so
+        // for a well-formed view; see outcode); too near to be cut pixel by
+        // pixel (see route).
+        const auto behind_eye = hn::Not(cw > zero);
+        const auto near = hn::Or(ce > cw, behind_eye);
+        const auto too_near = hn::Or(ce * k.half > cw, behind_eye);
+        all_left = hn::And(all_left, cx < neg_w);
+        all_right = hn::And(all_right, cx > cw);
+        all_bottom = hn::And(all_bottom, cy < neg_w);
+        all_top = hn::And(all_top, cy > cw);
+        all_near = hn::And(all_near, near);
+        all_far = hn::And(all_far, ce < zero);
+        // |x| > g is outcode's x > g || x < -g for every g, NaN included.
+        const VF gx = kAffine ? k.guard_x : k.guard_x * cw;
+        const VF gy = kAffine ? k.guard_y : k.guard_y * cw;
+        const auto guard = hn::Or(hn::Abs(cx) > gx, hn::Abs(cy) > gy);
+        to_clip = hn::Or(to_clip, hn::Or(too_near, guard));
+    }
+    if constexpr (kInside) return {hn::FirstN(df, 0), hn::FirstN(df, 0)};
+    const auto culled = hn::Or(hn::Or(hn::Or(all_left, all_right), hn::Or(all_bottom, all_top)),
+                               hn::Or(hn::Or(all_near, all_far), not_finite));
+    return {culled, to_clip};
+}
+
+// The e row that transform<kAffine, true> left out.
+HWY_INLINE void clip_e_row(const FrontEndConstants& k, const ItemSet& items, std::size_t base,
+                           ClipCorners& clip) {
+    const DF df;
+    for (int c = 0; c < 3; ++c) {
+        clip.e[c] = clip_row(k, 2, hn::LoadU(df, items.corner(c, 0) + base),
+                             hn::LoadU(df, items.corner(c, 1) + base),
+                             hn::LoadU(df, items.corner(c, 2) + base));
+    }
+}
+
+// A vector of triangles' snapped corners (SnappedVertex's x and y).
+struct SnappedCorners {
+    VI x[3], y[3];
+};
+
+// round_even.
+HWY_INLINE VF round_even(const FrontEndConstants& k, VF v) { return (v + k.magic) - k.magic; }
+
+// project()'s window positions, snapped, for the fast route (the other
+// lanes give what they give).
+template <bool kAffine>
+HWY_INLINE SnappedCorners snap(const FrontEndConstants& k, const ClipCorners& clip) {
+    const DI di;
+    SnappedCorners s;
+    for (int c = 0; c < 3; ++c) {
+        const VF nx = kAffine ? clip.x[c] : clip.x[c] / clip.w[c];
+        const VF ny = kAffine ? clip.y[c] : clip.y[c] / clip.w[c];
+        const VF wx = nx * k.half_width + k.half_width;
+        const VF wy = hn::Neg(ny) * k.half_height + k.half_height;
+        VF rx = round_even(k, (wx - k.half) * k.scale);
+        VF ry = round_even(k, (wy - k.half) * k.scale);
+#if HWY_TARGET == HWY_SCALAR || HWY_TARGET == HWY_EMU128
+        // These targets convert with a C++ cast, which is undefined for NaN
+        // (a corner in the eye's plane, whose lane is never live): 0 in its
+        // place. (The x86 instructions define it.)
+        rx = hn::IfThenElseZero(rx == rx, rx);
+        ry = hn::IfThenElseZero(ry == ry, ry);
+#endif
+        s.x[c] = hn::ConvertTo(di, rx);
+        s.y[c] = hn::ConvertTo(di, ry);
+    }
+    return s;
+}
+
+// The extremes of a vector of triangles' snapped corners.
+struct CornerBounds {
+    VI min_x, max_x, min_y, max_y;
+};
+
+HWY_INLINE CornerBounds corner_bounds(const VI (&x)[3], const VI (&y)[3]) {
+    return {hn::Min(hn::Min(x[0], x[1]), x[2]), hn::Max(hn::Max(x[0], x[1]), x[2]),
+            hn::Min(hn::Min(y[0], y[1]), y[2]), hn::Max(hn::Max(y[0], y[1]), y[2])};
+}
+
+// The pixel box of snapped corners' extremes, as box_holds_pixel_centre
+// finds it: unclamped (ci0..cj1), and kept to the viewport (i0..j1).
+struct PixelBox {
+    VI ci0, ci1, cj0, cj1, i0, i1, j0, j1;
+};
+
+HWY_INLINE PixelBox pixel_box(const FrontEndConstants& k, const CornerBounds& b) {
+    const VI zero = hn::Zero(DI());
+    PixelBox box;
+    box.ci0 = hn::ShiftRight<kSubpixelBits>(b.min_x + k.round_up);
+    box.ci1 = hn::ShiftRight<kSubpixelBits>(b.max_x);
+    box.cj0 = hn::ShiftRight<kSubpixelBits>(b.min_y + k.round_up);
+    box.cj1 = hn::ShiftRight<kSubpixelBits>(b.max_y);
+    box.i0 = hn::Max(zero, box.ci0);
+    box.i1 = hn::Min(k.last_column, box.ci1);
+    box.j0 = hn::Max(zero, box.cj0);
+    box.j1 = hn::Min(k.last_row, box.cj1);
+    return box;
+}
+
+// The lanes `keep` of vectors moved to the front, in order, by a lane
+// shuffle: a compressing store to memory is slow on some CPUs (AMD Zen 4),
+// and Compress itself is slow where it is emulated (AVX2 builds a table
+// each time), so the permutation is found once and applied to each vector.
+// The lanes after the kept ones are lane 0's.
+struct Compaction {
+    std::size_t count;  // of lanes kept
+    decltype(hn::IndicesFromVec(DI(), hn::Zero(DI()))) take_i;
+    decltype(hn::IndicesFromVec(DF(), hn::Zero(DI()))) take_f;
+
+    Compaction(MI keep, VI iota) : count(hn::CountTrue(DI(), keep)) {
+        const VI order = hn::IfThenElseZero(hn::FirstN(DI(), count), hn::Compress(iota, keep));
+        take_i = hn::IndicesFromVec(DI(), order);
+        take_f = hn::IndicesFromVec(DF(), order);
+    }
+    [[nodiscard]] VI operator()(VI v) const { return hn::TableLookupLanes(v, take_i); }
+    [[nodiscard]] VF operator()(VF v) const { return hn::TableLookupLanes(v, take_f); }
+};
+
+// Appends the lanes `live` of the triangles from `base` on to `staged`, in
+// lane order (the set's), as whole vectors.
+template <bool kAffine>
+HWY_INLINE void stage(const FrontEndConstants& k, std::size_t base, MF live, MF clip,
+                      const SnappedCorners& s, const ClipCorners& c, StagedLanes& staged) {
+    const DF df;
+    const DI di;
+    const Compaction take(hn::RebindMask(di, live), k.iota);
+    const std::size_t at = staged.count;
+    hn::StoreU(take(hn::Set(di, std::int32_t(base)) + k.iota), di, staged.index + at);
+    for (int corner = 0; corner < 3; ++corner) {
+        hn::StoreU(take(s.x[corner]), di, staged.x[corner] + at);
+        hn::StoreU(take(s.y[corner]), di, staged.y[corner] + at);
+        hn::StoreU(take(c.e[corner]), df, staged.e[corner] + at);
+        if constexpr (!kAffine) hn::StoreU(take(c.w[corner]), df, staged.w[corner] + at);
+    }
+    hn::StoreU(take(hn::VecFromMask(di, hn::RebindMask(di, clip))), di, staged.clip + at);
+    staged.count += take.count;
+}
+
+// The triangles of one vector, from `base` on: transformed, culled and
+// snapped, and those still live staged. kInside: see transform.
+template <bool kAffine, bool kInside>
+HWY_INLINE void stage_triangles(const FrontEndConstants& k, const ItemSet& items, std::size_t base,
+                                StagedLanes& staged) {
+    const DF df;
+    const auto valid = hn::FirstN(df, items.size() - base);
+    ClipCorners clip;
+    const Routes routes = transform<kAffine, kInside>(k, items, base, valid, clip);
+    // Views often see few of the triangles, and neighbours in a set tend to
+    // be culled together.
+    if (!kInside && hn::AllTrue(df, hn::Or(routes.culled, hn::Not(valid)))) return;
+    // Fast-route triangles whose box holds no pixel centre of the viewport
+    // go no further (setup_triangle would reject them too).
+    const SnappedCorners snapped = snap<kAffine>(k, clip);
+    const PixelBox box = pixel_box(k, corner_bounds(snapped.x, snapped.y));
+    const auto empty = hn::RebindMask(df, hn::Or(box.i0 > box.i1, box.j0 > box.j1));
+    const auto live = hn::AndNot(hn::Or(routes.culled, hn::AndNot(routes.clip, empty)), valid);
+    // Most small triangles of a large set cover no pixel centre: the rest of
+    // the work is theirs alone.
+    if (hn::AllFalse(df, live)) return;
+    if constexpr (kInside) clip_e_row(k, items, base, clip);
+    stage<kAffine>(k, base, live, routes.clip, snapped, clip, staged);
+}
+
+// A vector of staged triangles: what the stages after staging read and
+// decide. The box and its tests are found again from the snapped corners
+// (cheaper than staging them).
+struct LiveVector {
+    MI live;   // the lanes that go on
+    MI clip;   // those of them on the clip route
+    VI index;  // into the set
+    VI x[3], y[3];
+    VF d[3];  // reversed depths (SnappedVertex::d)
+    CornerBounds bounds;
+    PixelBox box;
+};
+
+// The first `count` staged lanes.
+template <bool kAffine>
+HWY_INLINE LiveVector load_staged(const FrontEndConstants& k, const StagedLanes& staged,
+                                  std::size_t count) {
+    const DF df;
+    const DI di;
+    LiveVector v;
+    v.live = hn::FirstN(di, count);
+    v.index = hn::LoadU(di, staged.index);
+    v.clip = hn::And(v.live, hn::LoadU(di, staged.clip) < hn::Zero(di));
+    for (int c = 0; c < 3; ++c) {
+        v.x[c] = hn::LoadU(di, staged.x[c]);
+        v.y[c] = hn::LoadU(di, staged.y[c]);
+        const VF e = hn::LoadU(df, staged.e[c]);
+        v.d[c] = kAffine ? e : e / hn::LoadU(df, staged.w[c]);
+    }
+    v.bounds = corner_bounds(v.x, v.y);
+    v.box = pixel_box(k, v.bounds);
+    return v;
+}
+
+// Draws the vector's one-pixel triangles and takes them out of v.live:
+// those on the fast route with one pixel centre in the whole (unclamped)
+// box. Every corner is then within 256 units of it, which
+// draw_single_pixels relies on.
+HWY_INLINE void draw_one_pixel_triangles(LiveVector& v, const ItemSet& items, Framebuffer& fb,
+                                         SoftStats& stats) {
+    const DI di;
+    const auto single = hn::And(v.box.ci0 == v.box.ci1, v.box.cj0 == v.box.cj1);
+    const auto drawn = hn::AndNot(v.clip, hn::And(v.live, single));
+    if (hn::AllFalse(di, drawn)) return;
+    draw_single_pixels(v.x, v.y, v.d, v.box.i0, v.box.j0, drawn, v.index, items.ids().data(), fb);
+    stats.one_pixel += hn::CountTrue(di, drawn);
+    v.live = hn::AndNot(drawn, v.live);
+}
+
+// The small triangles' set-up (lanes `small`), as FrontEndScratch keeps it
+// for kSmall; the box is the vector's. The vectors are set only when some
+// lane is small.
+struct SmallSetups {
+    MI small;
+    VI f[3], step_x[3], step_y[3];
+    VF d_origin, d_dx, d_dy;
+};
+
+// Set-up, here in SIMD, of the small fast-route triangles: a box within
+// kSmallExtent subpixel units each way keeps every product of
+// setup_triangle's edge arithmetic below 2^30, so int32 does it. Same
+// orientation, box and edge functions, bit for bit: the small ones' corners
+// in v are put in positive-area order, and those of zero area (which draw
+// nothing, setup_triangle's answer) taken out of v.live.
+HWY_INLINE void set_up_small(const FrontEndConstants& k, LiveVector& v, SmallSetups& out) {
+    const DF df;
+    const DI di;
+    const VI zero = hn::Zero(di), one = hn::Set(di, 1);
+    const VI small_limit = hn::Set(di, kSmallExtent + 1);
+    out.small =
+        hn::AndNot(v.clip, hn::And(v.live, hn::And(small_limit > v.bounds.max_x - v.bounds.min_x,
+                                                   small_limit > v.bounds.max_y - v.bounds.min_y)));
+    if (hn::AllFalse(di, out.small)) return;
+    VI(&x)[3] = v.x;
+    VI(&y)[3] = v.y;
+    VF(&d)[3] = v.d;
+    const VI area = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
+    const auto flat = hn::And(out.small, area == zero);
+    v.live = hn::AndNot(flat, v.live);
+    out.small = hn::AndNot(flat, out.small);
+    const auto flip = hn::And(out.small, area < zero);
+    const auto flip_f = hn::RebindMask(df, flip);
+    const VI x1 = x[1], y1 = y[1];
+    const VF d1 = d[1];
+    x[1] = hn::IfThenElse(flip, x[2], x1);
+    x[2] = hn::IfThenElse(flip, x1, x[2]);
+    y[1] = hn::IfThenElse(flip, y[2], y1);
+    y[2] = hn::IfThenElse(flip, y1, y[2]);
+    d[1] = hn::IfThenElse(flip_f, d[2], d1);
+    d[2] = hn::IfThenElse(flip_f, d1, d[2]);
+    const VI box_x = hn::ShiftLeft<kSubpixelBits>(v.box.i0);
+    const VI box_y = hn::ShiftLeft<kSubpixelBits>(v.box.j0);
+    for (int e = 0; e < 3; ++e) {
+        const int b = e == 2 ? 0 : e + 1;
+        const VI dx = x[b] - x[e];
+        const VI dy = y[b] - y[e];
+        const auto top_left = hn::Or(hn::And(dy == zero, dx > zero), dy < zero);
+        // E at the box origin, 256 times F's real-valued form.
+        const VI at_origin = dx * (box_y - y[e]) - dy * (box_x - x[e]);
+        out.f[e] = hn::IfThenElse(top_left, hn::ShiftRight<kSubpixelBits>(at_origin),
+                                  hn::ShiftRight<kSubpixelBits>(at_origin + k.round_up) - one);
+        out.step_x[e] = hn::Neg(dy);
+        out.step_y[e] = dx;
+    }
+    depth_planes(x, y, d, v.box.i0, v.box.j0, hn::And(out.small, v.live), out.d_origin, out.d_dx,
+                 out.d_dy);
+}
+
+// Binning: the vector's live lanes, compacted, into the next slots of
+// `out`, with their route (set up later, set up here, or clipped) and
+// whether they are large (more than kBlockedArea pixels in the box, or
+// clipped), which render_simd draws first, nearest first.
+HWY_INLINE void store_slots(const FrontEndConstants& k, const LiveVector& v, const SmallSetups& s,
+                            FrontEndScratch& out) {
+    const DF df;
+    const DI di;
+    const Compaction take(v.live, k.iota);
+    const std::size_t slot = out.live_count;
+    const auto put_i = [&](VI x, std::vector<std::int32_t>& to) {
+        hn::StoreU(take(x), di, to.data() + slot);
+    };
+    const auto put_f = [&](VF x, std::vector<float>& to) {
+        hn::StoreU(take(x), df, to.data() + slot);
+    };
+    put_i(v.index, out.index);
+    for (int c = 0; c < 3; ++c) {
+        put_i(v.x[c], out.x[c]);
+        put_i(v.y[c], out.y[c]);
+        put_f(v.d[c], out.d[c]);
+    }
+    const VF nearest = hn::Max(hn::Max(v.d[0], v.d[1]), v.d[2]);
+    const auto clip_f = hn::RebindMask(df, v.clip);
+    put_f(hn::IfThenElse(clip_f, hn::Set(df, 2.0f), nearest), out.nearest);
+    const VI one = hn::Set(di, 1);
+    const VI box_area = ((v.box.i1 - v.box.i0) + one) * ((v.box.j1 - v.box.j0) + one);
+    put_i(hn::VecFromMask(di, hn::Or(v.clip, box_area > hn::Set(di, kBlockedArea))), out.large);
+    put_i(hn::IfThenElse(v.clip, hn::Set(di, kClipped),
+                         hn::IfThenElseZero(s.small, hn::Set(di, kSmall))),
+          out.route);
+    if (!hn::AllFalse(di, hn::And(s.small, v.live))) {
+        put_i(v.box.i0, out.i0);
+        put_i(v.box.i1, out.i1);
+        put_i(v.box.j0, out.j0);
+        put_i(v.box.j1, out.j1);
+        for (int e = 0; e < 3; ++e) {
+            put_i(s.f[e], out.f[e]);
+            put_i(s.step_x[e], out.step_x[e]);
+            put_i(s.step_y[e], out.step_y[e]);
+        }
+        put_f(s.d_origin, out.d_origin);
+        put_f(s.d_dx, out.d_dx);
+        put_f(s.d_dy, out.d_dy);
+    }
+    out.live_count += take.count;
+}
+
+// The stages after staging, on the first `count` staged lanes. With `fb`,
+// the one-pixel triangles are drawn.
+template <bool kAffine>
+void finish_staged(const FrontEndConstants& k, const StagedLanes& staged, std::size_t count,
+                   const ItemSet& items, Framebuffer* fb, FrontEndScratch& out) {
+    const DI di;
+    LiveVector v = load_staged<kAffine>(k, staged, count);
+    if (fb != nullptr) draw_one_pixel_triangles(v, items, *fb, out.stats);
+    if (hn::AllFalse(di, v.live)) return;
+    SmallSetups small;
+    set_up_small(k, v, small);
+    if (hn::AllFalse(di, v.live)) return;
+    store_slots(k, v, small, out);
+}
+
 template <bool kAffine>
 void front_end_for(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& out,
                    Framebuffer* fb) {
-    const DF df;
-    const DI di;
-    const std::size_t lanes = hn::Lanes(df);
+    const std::size_t lanes = hn::Lanes(DF());
     // Corner arrays are padded for this many lanes, no more.
     RC5D_CHECK_LE(lanes, ItemSet::kPadding);
     const std::size_t n = items.size();
     out.resize(n);
-
-    VF m[4][4];
-    for (int r = 0; r < 4; ++r) {
-        for (int c = 0; c < 4; ++c) m[r][c] = hn::Set(df, vc.m[r][c]);
-    }
-    const VF half_w = hn::Set(df, vc.half_width), half_h = hn::Set(df, vc.half_height);
-    const VF guard_x = hn::Set(df, vc.guard_x), guard_y = hn::Set(df, vc.guard_y);
-    const VF half = hn::Set(df, 0.5f), scale = hn::Set(df, float(kSubpixelScale));
-    const VF magic = hn::Set(df, kRoundMagic);
-    const VF zero = hn::Zero(df);
-    const VI round_up = hn::Set(di, kSubpixelScale - 1);
-    const VI zero_i = hn::Zero(di);
-    const VI last_column = hn::Set(di, vc.width - 1), last_row = hn::Set(di, vc.height - 1);
-    const VI iota = hn::Iota(di, 0);
-    const VI one_i = hn::Set(di, 1), blocked_area = hn::Set(di, kBlockedArea);
-    const VF two = hn::Set(df, 2.0f), one_f = hn::Set(df, 1.0f);
-    std::size_t live_count = 0;
-    // A clip coordinate is at most its matrix row's entries times the
-    // largest corner coordinate (1 for the last column), in magnitude, plus
-    // rounding: when the set's coordinates are finite and that is far below
-    // the float range, none can overflow or be NaN, and the test is left
-    // out. (An infinite coordinate times a zero entry is NaN, which no bound
-    // catches: such a set is always tested.)
-    double largest_clip = 0.0;
-    for (int r = 0; r < 4; ++r) {
-        double sum = std::abs(double(vc.m[r][3]));
-        for (int col = 0; col < 3; ++col) {
-            sum += std::abs(double(vc.m[r][col])) * double(items.max_magnitude());
-        }
-        largest_clip = std::max(largest_clip, sum);
-    }
-    const bool check_finite = !std::isfinite(items.max_magnitude()) || !(largest_clip < 1e37);
-
-    // The pixel box of snapped corners' extremes: unclamped (ci0..cj1), and
-    // kept to the viewport (i0..j1).
-    struct PixelBox {
-        VI ci0, ci1, cj0, cj1, i0, i1, j0, j1;
-    };
-    const auto pixel_box = [&](VI min_x, VI max_x, VI min_y, VI max_y) {
-        PixelBox b;
-        b.ci0 = hn::ShiftRight<kSubpixelBits>(hn::Add(min_x, round_up));
-        b.ci1 = hn::ShiftRight<kSubpixelBits>(max_x);
-        b.cj0 = hn::ShiftRight<kSubpixelBits>(hn::Add(min_y, round_up));
-        b.cj1 = hn::ShiftRight<kSubpixelBits>(max_y);
-        b.i0 = hn::Max(zero_i, b.ci0);
-        b.i1 = hn::Min(last_column, b.ci1);
-        b.j0 = hn::Max(zero_i, b.cj0);
-        b.j1 = hn::Min(last_row, b.cj1);
-        return b;
-    };
-
-    StagedLanes staged;
-
-    // The first `count_staged` staged lanes: their depth, the one-pixel ones drawn,
-    // the small ones set up, then every one still live stored in the next
-    // slots (in staging order, which is the set's).
-    const auto finish = [&](std::size_t count_staged) {
-        const auto live_lanes = hn::FirstN(di, count_staged);
-        const VI index = hn::LoadU(di, staged.index);
-        const auto clip_i = hn::And(live_lanes, hn::Lt(hn::LoadU(di, staged.clip), zero_i));
-        const auto clip = hn::RebindMask(df, clip_i);
-        VI snapped_x[3], snapped_y[3];
-        VF snapped_d[3];
-        VI min_x = hn::Set(di, std::numeric_limits<std::int32_t>::max()), max_x = hn::Neg(min_x);
-        VI min_y = min_x, max_y = max_x;
-        for (int c = 0; c < 3; ++c) {
-            snapped_x[c] = hn::LoadU(di, staged.x[c]);
-            snapped_y[c] = hn::LoadU(di, staged.y[c]);
-            snapped_d[c] = kAffine
-                               ? hn::LoadU(df, staged.e[c])
-                               : hn::Div(hn::LoadU(df, staged.e[c]), hn::LoadU(df, staged.w[c]));
-            min_x = hn::Min(min_x, snapped_x[c]);
-            max_x = hn::Max(max_x, snapped_x[c]);
-            min_y = hn::Min(min_y, snapped_y[c]);
-            max_y = hn::Max(max_y, snapped_y[c]);
-        }
-        const PixelBox box = pixel_box(min_x, max_x, min_y, max_y);
-        const VI i0 = box.i0, i1 = box.i1, j0 = box.j0, j1 = box.j1;
-        const VI box_area =
-            hn::Mul(hn::Add(hn::Sub(i1, i0), one_i), hn::Add(hn::Sub(j1, j0), one_i));
-        // One pixel centre in the whole (unclamped) box: then every corner
-        // is within 256 units of it, which draw_single_pixels relies on.
-        const auto single = hn::And(hn::Eq(box.ci0, box.ci1), hn::Eq(box.cj0, box.cj1));
-        auto live_i = live_lanes;
-        if (fb != nullptr) {
-            const auto drawn = hn::AndNot(clip_i, hn::And(live_i, single));
-            if (!hn::AllFalse(di, drawn)) {
-                draw_single_pixels(snapped_x, snapped_y, snapped_d, i0, j0, drawn, index,
-                                   items.ids().data(), *fb);
-                out.stats.one_pixel += hn::CountTrue(di, drawn);
-                live_i = hn::AndNot(drawn, live_i);
-            }
-        }
-        if (hn::AllFalse(di, live_i)) return;
-
-        // Set-up, here in SIMD, of the small fast-route triangles: a box
-        // within kSmallExtent subpixel units each way keeps every product
-        // of setup_triangle's edge arithmetic below 2^30, so int32 does it.
-        // Same orientation, box and edge functions, bit for bit.
-        const VI small_limit = hn::Set(di, kSmallExtent + 1);
-        auto small = hn::AndNot(
-            clip_i, hn::And(live_i, hn::And(hn::Gt(small_limit, hn::Sub(max_x, min_x)),
-                                            hn::Gt(small_limit, hn::Sub(max_y, min_y)))));
-        VI edge_f[3], edge_sx[3], edge_sy[3];
-        VF plane_origin, plane_dx, plane_dy;
-        if (!hn::AllFalse(di, small)) {
-            const VI area = hn::Sub(
-                hn::Mul(hn::Sub(snapped_x[1], snapped_x[0]), hn::Sub(snapped_y[2], snapped_y[0])),
-                hn::Mul(hn::Sub(snapped_x[2], snapped_x[0]), hn::Sub(snapped_y[1], snapped_y[0])));
-            // Zero area draws nothing (setup_triangle's answer).
-            const auto flat = hn::And(small, hn::Eq(area, zero_i));
-            live_i = hn::AndNot(flat, live_i);
-            small = hn::AndNot(flat, small);
-            const auto flip = hn::And(small, hn::Lt(area, zero_i));
-            const auto flip_f = hn::RebindMask(df, flip);
-            const VI x1 = snapped_x[1], y1 = snapped_y[1];
-            const VF d1 = snapped_d[1];
-            snapped_x[1] = hn::IfThenElse(flip, snapped_x[2], x1);
-            snapped_x[2] = hn::IfThenElse(flip, x1, snapped_x[2]);
-            snapped_y[1] = hn::IfThenElse(flip, snapped_y[2], y1);
-            snapped_y[2] = hn::IfThenElse(flip, y1, snapped_y[2]);
-            snapped_d[1] = hn::IfThenElse(flip_f, snapped_d[2], d1);
-            snapped_d[2] = hn::IfThenElse(flip_f, d1, snapped_d[2]);
-            const VI box_x = hn::ShiftLeft<kSubpixelBits>(i0);
-            const VI box_y = hn::ShiftLeft<kSubpixelBits>(j0);
-            for (int k = 0; k < 3; ++k) {
-                const int b = k == 2 ? 0 : k + 1;
-                const VI dx = hn::Sub(snapped_x[b], snapped_x[k]);
-                const VI dy = hn::Sub(snapped_y[b], snapped_y[k]);
-                const auto top_left =
-                    hn::Or(hn::And(hn::Eq(dy, zero_i), hn::Gt(dx, zero_i)), hn::Lt(dy, zero_i));
-                // E at the box origin, 256 times F's real-valued form.
-                const VI e = hn::Sub(hn::Mul(dx, hn::Sub(box_y, snapped_y[k])),
-                                     hn::Mul(dy, hn::Sub(box_x, snapped_x[k])));
-                edge_f[k] = hn::IfThenElse(
-                    top_left, hn::ShiftRight<kSubpixelBits>(e),
-                    hn::Sub(hn::ShiftRight<kSubpixelBits>(hn::Add(e, round_up)), one_i));
-                edge_sx[k] = hn::Neg(dy);
-                edge_sy[k] = dx;
-            }
-            depth_planes(snapped_x, snapped_y, snapped_d, i0, j0, hn::And(small, live_i),
-                         plane_origin, plane_dx, plane_dy);
-        }
-        if (hn::AllFalse(di, live_i)) return;
-
-        // The live lanes, compacted as at staging.
-        const std::size_t slot = live_count;
-        const std::size_t count = hn::CountTrue(di, live_i);
-        const VI order = hn::IfThenElseZero(hn::FirstN(di, count), hn::Compress(iota, live_i));
-        const auto take_i = hn::IndicesFromVec(di, order);
-        const auto take_f = hn::IndicesFromVec(df, order);
-        const auto put_i = [&](VI v, std::vector<std::int32_t>& to) {
-            hn::StoreU(hn::TableLookupLanes(v, take_i), di, to.data() + slot);
-        };
-        const auto put_f = [&](VF v, std::vector<float>& to) {
-            hn::StoreU(hn::TableLookupLanes(v, take_f), df, to.data() + slot);
-        };
-        put_i(index, out.index);
-        for (int c = 0; c < 3; ++c) {
-            put_i(snapped_x[c], out.x[c]);
-            put_i(snapped_y[c], out.y[c]);
-            put_f(snapped_d[c], out.d[c]);
-        }
-        const VF nearest = hn::Max(hn::Max(snapped_d[0], snapped_d[1]), snapped_d[2]);
-        put_f(hn::IfThenElse(clip, two, nearest), out.nearest);
-        put_i(hn::VecFromMask(di, hn::Or(clip_i, hn::Gt(box_area, blocked_area))), out.large);
-        put_i(hn::IfThenElse(clip_i, hn::Set(di, kClipped),
-                             hn::IfThenElseZero(small, hn::Set(di, kSmall))),
-              out.route);
-        if (!hn::AllFalse(di, hn::And(small, live_i))) {
-            put_i(i0, out.i0);
-            put_i(i1, out.i1);
-            put_i(j0, out.j0);
-            put_i(j1, out.j1);
-            for (int k = 0; k < 3; ++k) {
-                put_i(edge_f[k], out.f[k]);
-                put_i(edge_sx[k], out.step_x[k]);
-                put_i(edge_sy[k], out.step_y[k]);
-            }
-            put_f(plane_origin, out.d_origin);
-            put_f(plane_dx, out.d_dx);
-            put_f(plane_dy, out.d_dy);
-        }
-        live_count += count;
-    };
-
-    // The triangles of one vector, from `base` on. With `wholly_inside`
-    // (std::true_type: their batch lies inside every plane of the view, and
-    // no coordinate can overflow), none is culled or clipped, so the
-    // outcodes are not computed, and the depth row only for live vectors.
-    const auto lanes_from = [&](std::size_t base, auto wholly_inside) {
-        constexpr bool kInside = decltype(wholly_inside)::value;
-        VI min_x = hn::Set(di, std::numeric_limits<std::int32_t>::max()), max_x = hn::Neg(min_x);
-        VI min_y = min_x, max_y = max_x;
-        auto all_left = hn::FirstN(df, n - base), all_right = all_left, all_bottom = all_left,
-             all_top = all_left, all_near = all_left, all_far = all_left;
-        auto clip = hn::FirstN(df, 0);  // none yet
-        auto not_finite = hn::FirstN(df, 0);
-        const auto valid = hn::FirstN(df, n - base);
-        VF clip_coords[3][4];
-        VF corner_z[3];
-        const auto clip_row = [&](int r, VF x, VF y, VF z) {
-            const VF p = hn::Mul(m[r][0], x);
-            const VF q = hn::Mul(m[r][1], y);
-            const VF s = hn::Mul(m[r][2], z);
-            return hn::Add(hn::Add(hn::Add(p, q), s), m[r][3]);
-        };
-        for (int c = 0; c < 3; ++c) {
-            const VF x = hn::LoadU(df, items.corner(c, 0) + base);
-            const VF y = hn::LoadU(df, items.corner(c, 1) + base);
-            const VF z = hn::LoadU(df, items.corner(c, 2) + base);
-            VF(&clip_coord)[4] = clip_coords[c];
-            clip_coord[3] = kAffine ? one_f : clip_row(3, x, y, z);
-            if constexpr (kInside) {
-                clip_coord[0] = clip_row(0, x, y, z);
-                clip_coord[1] = clip_row(1, x, y, z);
-                corner_z[c] = z;  // e waits for a live lane
-                continue;
-            }
-            for (int r = 0; r < 3; ++r) clip_coord[r] = clip_row(r, x, y, z);
-            const VF cx = clip_coord[0], cy = clip_coord[1], ce = clip_coord[2], cw = clip_coord[3];
-            if (check_finite) {
-                not_finite = hn::Or(not_finite,
-                                    hn::Not(hn::And(hn::And(hn::IsFinite(cx), hn::IsFinite(cy)),
-                                                    hn::And(hn::IsFinite(ce), hn::IsFinite(cw)))));
-            }
-            const VF neg_w = hn::Neg(cw);
-            // Beyond the near plane, or at or behind the eye's plane (never
-            // so for a well-formed view; see outcode); too near to be cut
-            // pixel by pixel (see route).
-            const auto behind_eye = hn::Not(hn::Gt(cw, zero));
-            const auto near = hn::Or(hn::Gt(ce, cw), behind_eye);
-            const auto too_near = hn::Or(hn::Gt(hn::Mul(ce, half), cw), behind_eye);
-            all_left = hn::And(all_left, hn::Lt(cx, neg_w));
-            all_right = hn::And(all_right, hn::Gt(cx, cw));
-            all_bottom = hn::And(all_bottom, hn::Lt(cy, neg_w));
-            all_top = hn::And(all_top, hn::Gt(cy, cw));
-            all_near = hn::And(all_near, near);
-            all_far = hn::And(all_far, hn::Lt(ce, zero));
-            // |x| > g is outcode's x > g || x < -g for every g, NaN included.
-            const VF gx = kAffine ? guard_x : hn::Mul(guard_x, cw);
-            const VF gy = kAffine ? guard_y : hn::Mul(guard_y, cw);
-            const auto guard = hn::Or(hn::Gt(hn::Abs(cx), gx), hn::Gt(hn::Abs(cy), gy));
-            clip = hn::Or(clip, hn::Or(too_near, guard));
-        }
-        if constexpr (kInside) {
-            all_left = all_right = all_bottom = all_top = all_near = all_far = hn::FirstN(df, 0);
-        }
-        const auto culled = hn::Or(hn::Or(hn::Or(all_left, all_right), hn::Or(all_bottom, all_top)),
-                                   hn::Or(hn::Or(all_near, all_far), not_finite));
-        // Views often see few of the triangles, and neighbours in a set tend
-        // to be culled together.
-        if (!kInside && hn::AllTrue(df, hn::Or(culled, hn::Not(valid)))) return;
-
-        // Projection for the fast route (other lanes are ignored).
-        VI snapped_x[3], snapped_y[3];
-        for (int c = 0; c < 3; ++c) {
-            const VF cx = clip_coords[c][0], cy = clip_coords[c][1], cw = clip_coords[c][3];
-            const VF nx = kAffine ? cx : hn::Div(cx, cw), ny = kAffine ? cy : hn::Div(cy, cw);
-            const VF wx = hn::Add(hn::Mul(nx, half_w), half_w);
-            const VF wy = hn::Add(hn::Mul(hn::Neg(ny), half_h), half_h);
-            const VF sx = hn::Mul(hn::Sub(wx, half), scale);
-            const VF sy = hn::Mul(hn::Sub(wy, half), scale);
-            VF rx = hn::Sub(hn::Add(sx, magic), magic);
-            VF ry = hn::Sub(hn::Add(sy, magic), magic);
-#if HWY_TARGET == HWY_SCALAR || HWY_TARGET == HWY_EMU128
-            // These targets convert with a C++ cast, which is undefined for
-            // NaN (a corner in the eye's plane, whose lane is never live):
-            // 0 in its place. (The x86 instructions define it.)
-            rx = hn::IfThenElseZero(hn::Eq(rx, rx), rx);
-            ry = hn::IfThenElseZero(hn::Eq(ry, ry), ry);
-#endif
-            const VI ix = hn::ConvertTo(di, rx), iy = hn::ConvertTo(di, ry);
-            min_x = hn::Min(min_x, ix);
-            max_x = hn::Max(max_x, ix);
-            min_y = hn::Min(min_y, iy);
-            max_y = hn::Max(max_y, iy);
-            snapped_x[c] = ix;
-            snapped_y[c] = iy;
-        }
-        // Fast-route triangles whose box holds no pixel centre of the
-        // viewport go no further (setup_triangle would reject them too).
-        const PixelBox box = pixel_box(min_x, max_x, min_y, max_y);
-        const VI i0 = box.i0, i1 = box.i1, j0 = box.j0, j1 = box.j1;
-        const auto empty = hn::RebindMask(df, hn::Or(hn::Gt(i0, i1), hn::Gt(j0, j1)));
-        const auto live = hn::AndNot(hn::Or(culled, hn::AndNot(clip, empty)), valid);
-        // Most small triangles of a large set cover no pixel centre: the
-        // rest of the work is theirs alone.
-        if (hn::AllFalse(df, live)) return;
-        if constexpr (kInside) {
-            for (int c = 0; c < 3; ++c) {
-                clip_coords[c][2] = clip_row(2, hn::LoadU(df, items.corner(c, 0) + base),
-                                             hn::LoadU(df, items.corner(c, 1) + base), corner_z[c]);
-            }
-        }
-        // The live lanes, moved to the front in registers and stored as
-        // whole vectors after those staged before: a compressing store to
-        // memory is slow on some CPUs (AMD Zen 4), and Compress itself is
-        // slow where it is emulated (AVX2 builds a table each time), so it
-        // finds the permutation once and a lane shuffle applies it.
-        const std::size_t count = hn::CountTrue(df, live);
-        const auto live_i = hn::RebindMask(di, live);
-        const VI order = hn::IfThenElseZero(hn::FirstN(di, count), hn::Compress(iota, live_i));
-        const auto take_i = hn::IndicesFromVec(di, order);
-        const auto take_f = hn::IndicesFromVec(df, order);
-        const auto stage_i = [&](VI v, std::int32_t* to) {
-            hn::StoreU(hn::TableLookupLanes(v, take_i), di, to + staged.count);
-        };
-        const auto stage_f = [&](VF v, float* to) {
-            hn::StoreU(hn::TableLookupLanes(v, take_f), df, to + staged.count);
-        };
-        stage_i(hn::Add(hn::Set(di, std::int32_t(base)), iota), staged.index);
-        for (int c = 0; c < 3; ++c) {
-            stage_i(snapped_x[c], staged.x[c]);
-            stage_i(snapped_y[c], staged.y[c]);
-            stage_f(clip_coords[c][2], staged.e[c]);
-            if constexpr (!kAffine) stage_f(clip_coords[c][3], staged.w[c]);
-        }
-        stage_i(hn::VecFromMask(di, hn::RebindMask(di, clip)), staged.clip);
-        staged.count += count;
-        if (staged.count >= lanes) {
-            finish(lanes);
-            staged.shift(lanes);
-        }
-    };
-
-    // Batches whose box lies outside one of the view's planes, or projects
-    // between pixel centres, hold only triangles that would draw nothing:
-    // they are skipped, many at a time, before any of their corners is read.
+    out.live_count = 0;
+    const FrontEndConstants k(vc, items);
     const BatchTests tests(vc, items.max_magnitude());
-    const std::size_t batches = items.batch_count();
-    for (std::size_t group = 0; group < batches; group += lanes) {
-        const BatchTests::Boxes boxes = BatchTests::load(items, group);
-        const auto valid = hn::FirstN(df, batches - group);
-        const auto in_view = hn::AndNot(tests.outside(boxes), valid);
-        const auto seen = hn::AndNot(tests.between_centres(vc, boxes), in_view);
-        out.stats.culled_batches += std::min(lanes, batches - group) - hn::CountTrue(df, in_view);
-        out.stats.empty_batches += hn::CountTrue(df, in_view) - hn::CountTrue(df, seen);
-        std::uint64_t bits = 0, inside_bits = 0;
-        hn::StoreMaskBits(df, seen, reinterpret_cast<std::uint8_t*>(&bits));
-        if (bits == 0) continue;
-        if (!check_finite) {
-            hn::StoreMaskBits(df, hn::And(seen, tests.inside(boxes)),
-                              reinterpret_cast<std::uint8_t*>(&inside_bits));
-            out.stats.inside_batches += std::size_t(std::popcount(inside_bits));
-        }
-        for (; bits != 0; bits &= bits - 1) {
+    StagedLanes staged;
+    for (std::size_t group = 0; group < items.batch_count(); group += lanes) {
+        const VisibleBatches visible =
+            cull_batches(tests, vc, items, group, k.check_finite, out.stats);
+        for (std::uint64_t bits = visible.seen; bits != 0; bits &= bits - 1) {
             const std::size_t batch = std::size_t(std::countr_zero(bits));
             const std::size_t first = (group + batch) * ItemSet::kBatch;
             const std::size_t last = std::min(n, first + ItemSet::kBatch);
-            const bool wholly_inside = (inside_bits >> batch & 1) != 0;
+            const bool wholly_inside = (visible.inside >> batch & 1) != 0;
             for (std::size_t base = first; base < last; base += lanes) {
                 if (wholly_inside) {
-                    lanes_from(base, std::true_type{});
+                    stage_triangles<kAffine, true>(k, items, base, staged);
                 } else {
-                    lanes_from(base, std::false_type{});
+                    stage_triangles<kAffine, false>(k, items, base, staged);
+                }
+                if (staged.count >= lanes) {
+                    finish_staged<kAffine>(k, staged, lanes, items, fb, out);
+                    staged.shift(lanes);
                 }
             }
         }
     }
-    if (staged.count > 0) finish(staged.count);
-    out.live_count = live_count;
+    if (staged.count > 0) finish_staged<kAffine>(k, staged, staged.count, items, fb, out);
 }
 
 void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& out,
