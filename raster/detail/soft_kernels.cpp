@@ -80,19 +80,17 @@ void depth_planes(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI i0, V
             return hn::PromoteTo(dd, half == 0 ? hn::LowerHalf(dfh, v) : hn::UpperHalf(dfh, v));
         };
         const VD x0 = wide_i(x[0]), y0 = wide_i(y[0]), d0 = wide_f(d[0]);
-        const VD x1 = hn::Sub(wide_i(x[1]), x0), y1 = hn::Sub(wide_i(y[1]), y0);
-        const VD x2 = hn::Sub(wide_i(x[2]), x0), y2 = hn::Sub(wide_i(y[2]), y0);
-        const VD d1 = hn::Sub(wide_f(d[1]), d0), d2 = hn::Sub(wide_f(d[2]), d0);
+        const VD x1 = wide_i(x[1]) - x0, y1 = wide_i(y[1]) - y0;
+        const VD x2 = wide_i(x[2]) - x0, y2 = wide_i(y[2]) - y0;
+        const VD d1 = wide_f(d[1]) - d0, d2 = wide_f(d[2]) - d0;
         // area2() in int64 is exact, and so is this (products below 2^47).
-        const VD inverse_area = hn::Div(one, hn::Sub(hn::Mul(x1, y2), hn::Mul(x2, y1)));
-        const VD a = hn::Mul(hn::Sub(hn::Mul(d1, y2), hn::Mul(d2, y1)), inverse_area);
-        const VD b = hn::Mul(hn::Sub(hn::Mul(x1, d2), hn::Mul(x2, d1)), inverse_area);
-        const VD at_origin =
-            hn::Add(hn::Add(d0, hn::Mul(a, hn::Sub(hn::Mul(wide_i(i0), scale), x0))),
-                    hn::Mul(b, hn::Sub(hn::Mul(wide_i(j0), scale), y0)));
+        const VD inverse_area = one / (x1 * y2 - x2 * y1);
+        const VD a = (d1 * y2 - d2 * y1) * inverse_area;
+        const VD b = (x1 * d2 - x2 * d1) * inverse_area;
+        const VD at_origin = (d0 + a * (wide_i(i0) * scale - x0)) + b * (wide_i(j0) * scale - y0);
         half_result[0][half] = hn::DemoteTo(dfh, at_origin);
-        half_result[1][half] = hn::DemoteTo(dfh, hn::Mul(a, scale));
-        half_result[2][half] = hn::DemoteTo(dfh, hn::Mul(b, scale));
+        half_result[1][half] = hn::DemoteTo(dfh, a * scale);
+        half_result[2][half] = hn::DemoteTo(dfh, b * scale);
     }
     origin = hn::Combine(df, half_result[0][1], half_result[0][0]);
     step_x = hn::Combine(df, half_result[1][1], half_result[1][0]);
@@ -118,12 +116,11 @@ void draw_single_pixels(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI
     VI rx[3], ry[3];
     VF rd[3] = {d[0], d[1], d[2]};
     for (int k = 0; k < 3; ++k) {
-        rx[k] = hn::Sub(x[k], cx);
-        ry[k] = hn::Sub(y[k], cy);
+        rx[k] = x[k] - cx;
+        ry[k] = y[k] - cy;
     }
-    const VI area = hn::Sub(hn::Mul(hn::Sub(rx[1], rx[0]), hn::Sub(ry[2], ry[0])),
-                            hn::Mul(hn::Sub(rx[2], rx[0]), hn::Sub(ry[1], ry[0])));
-    const auto flip = hn::Lt(area, zero);
+    const VI area = (rx[1] - rx[0]) * (ry[2] - ry[0]) - (rx[2] - rx[0]) * (ry[1] - ry[0]);
+    const auto flip = area < zero;
     const VI x1 = hn::IfThenElse(flip, rx[2], rx[1]), x2 = hn::IfThenElse(flip, rx[1], rx[2]);
     const VI y1 = hn::IfThenElse(flip, ry[2], ry[1]), y2 = hn::IfThenElse(flip, ry[1], ry[2]);
     const auto flip_f = hn::RebindMask(df, flip);
@@ -134,21 +131,21 @@ void draw_single_pixels(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI
     ry[2] = y2;
     rd[1] = d1;
     rd[2] = d2;
-    auto inside = hn::And(hn::RebindMask(di, single), hn::Not(hn::Eq(area, zero)));
+    auto inside = hn::And(hn::RebindMask(di, single), hn::Not(area == zero));
     for (int k = 0; k < 3; ++k) {
         const int b = k == 2 ? 0 : k + 1;
-        const VI dx = hn::Sub(rx[b], rx[k]), dy = hn::Sub(ry[b], ry[k]);
-        const VI r = hn::Sub(hn::Mul(dx, ry[k]), hn::Mul(dy, rx[k]));
-        const auto top_left = hn::Or(hn::And(hn::Eq(dy, zero), hn::Gt(dx, zero)), hn::Lt(dy, zero));
-        inside = hn::And(inside, hn::Or(hn::Lt(r, zero), hn::And(top_left, hn::Eq(r, zero))));
+        const VI dx = rx[b] - rx[k], dy = ry[b] - ry[k];
+        const VI r = dx * ry[k] - dy * rx[k];
+        const auto top_left = hn::Or(hn::And(dy == zero, dx > zero), dy < zero);
+        inside = hn::And(inside, hn::Or(r < zero, hn::And(top_left, r == zero)));
     }
     if (hn::AllFalse(di, inside)) return;
 
     // The oriented corners back in absolute units, and their depth plane.
     VI ax[3], ay[3];
     for (int k = 0; k < 3; ++k) {
-        ax[k] = hn::Add(rx[k], cx);
-        ay[k] = hn::Add(ry[k], cy);
+        ax[k] = rx[k] + cx;
+        ay[k] = ry[k] + cy;
     }
     VF origin, step_x, step_y;
     depth_planes(ax, ay, rd, i0, j0, inside, origin, step_x, step_y);
@@ -251,14 +248,14 @@ struct BatchTests {
     // has w > 0: no culling, no clipping), and those tests are left out.
     [[nodiscard]] auto inside(const Boxes& b) const {
         auto in = hn::Not(hn::FirstN(DF(), 0));
-        for (int k = 0; k < 6; ++k) in = hn::And(in, hn::Ge(plane_bound(b, k, false), margin));
+        for (int k = 0; k < 6; ++k) in = hn::And(in, plane_bound(b, k, false) >= margin);
         return in;
     }
 
     // Lanes whose box is outside a plane.
     [[nodiscard]] auto outside(const Boxes& b) const {
         auto out = hn::FirstN(DF(), 0);
-        for (int k = 0; k < 6; ++k) out = hn::Or(out, hn::Lt(plane_bound(b, k, true), neg_margin));
+        for (int k = 0; k < 6; ++k) out = hn::Or(out, plane_bound(b, k, true) < neg_margin);
         return out;
     }
 
@@ -266,9 +263,9 @@ struct BatchTests {
     [[nodiscard]] VF plane_bound(const Boxes& b, int k, bool greatest) const {
         VF sum = c[k];
         for (int axis = 0; axis < 3; ++axis) {
-            const VF at_lo = hn::Mul(a[k][axis], b.lo[axis]);
-            const VF at_hi = hn::Mul(a[k][axis], b.hi[axis]);
-            sum = hn::Add(sum, greatest ? hn::Max(at_lo, at_hi) : hn::Min(at_lo, at_hi));
+            const VF at_lo = a[k][axis] * b.lo[axis];
+            const VF at_hi = a[k][axis] * b.hi[axis];
+            sum = sum + (greatest ? hn::Max(at_lo, at_hi) : hn::Min(at_lo, at_hi));
         }
         return sum;
     }
@@ -280,21 +277,21 @@ struct BatchTests {
         for (int r = 0; r < 3; ++r) {
             lo[r] = hi[r] = row_c[r];
             for (int axis = 0; axis < 3; ++axis) {
-                const VF p = hn::Mul(row[r][axis], b.lo[axis]);
-                const VF q = hn::Mul(row[r][axis], b.hi[axis]);
-                lo[r] = hn::Add(lo[r], hn::Min(p, q));
-                hi[r] = hn::Add(hi[r], hn::Max(p, q));
+                const VF p = row[r][axis] * b.lo[axis];
+                const VF q = row[r][axis] * b.hi[axis];
+                lo[r] = lo[r] + hn::Min(p, q);
+                hi[r] = hi[r] + hn::Max(p, q);
             }
-            lo[r] = hn::Sub(lo[r], margin);
-            hi[r] = hn::Add(hi[r], margin);
+            lo[r] = lo[r] - margin;
+            hi[r] = hi[r] + margin;
         }
         const VF zero = hn::Zero(df);
-        const auto ahead = hn::Gt(lo[2], zero);
+        const auto ahead = lo[2] > zero;
         const VF w_lo = hn::IfThenElse(ahead, lo[2], hn::Set(df, 1.0f));  // no 0 / 0
         const VF w_hi = hn::IfThenElse(ahead, hi[2], hn::Set(df, 1.0f));
         const auto quotient_range = [&](int r, VF& least, VF& most) {
-            least = hn::Min(hn::Div(lo[r], w_lo), hn::Div(lo[r], w_hi));
-            most = hn::Max(hn::Div(hi[r], w_lo), hn::Div(hi[r], w_hi));
+            least = hn::Min(lo[r] / w_lo, lo[r] / w_hi);
+            most = hn::Max(hi[r] / w_lo, hi[r] / w_hi);
         };
         VF nx0, nx1, ny0, ny1;
         quotient_range(0, nx0, nx1);
@@ -304,19 +301,18 @@ struct BatchTests {
         const VF half = hn::Set(df, 0.5f), scale = hn::Set(df, float(kSubpixelScale));
         const auto snapped = [&](VF ndc, float half_size) {
             const VF h = hn::Set(df, half_size);
-            return hn::Mul(hn::Sub(hn::Add(hn::Mul(ndc, h), h), half), scale);
+            return ((ndc * h + h) - half) * scale;
         };
         const auto centre_between = [&](VF s0, VF s1, float half_size, int size) {
             // 1/16 pixel plus 2^-17 of the positions' size: far above the
             // rounding of either computation.
             const VF relative = hn::Set(df, 0x1p-17f);
             const VF base = hn::Set(df, 16.0f + half_size * float(kSubpixelScale) * 0x1p-17f);
-            const VF slack = hn::Add(base, hn::Mul(relative, hn::Max(hn::Abs(s0), hn::Abs(s1))));
+            const VF slack = base + relative * hn::Max(hn::Abs(s0), hn::Abs(s1));
             const VF inv = hn::Set(df, 1.0f / float(kSubpixelScale));
-            const VF first = hn::Max(zero, hn::Ceil(hn::Mul(hn::Sub(s0, slack), inv)));
-            const VF last =
-                hn::Min(hn::Set(df, float(size - 1)), hn::Floor(hn::Mul(hn::Add(s1, slack), inv)));
-            return hn::Gt(first, last);  // false for NaN
+            const VF first = hn::Max(zero, hn::Ceil((s0 - slack) * inv));
+            const VF last = hn::Min(hn::Set(df, float(size - 1)), hn::Floor((s1 + slack) * inv));
+            return first > last;  // false for NaN
         };
         const auto none_x = centre_between(snapped(nx0, vc.half_width), snapped(nx1, vc.half_width),
                                            vc.half_width, vc.width);
@@ -931,15 +927,14 @@ HWY_INLINE Mask depth_wins(const SpanConstants& c, Mask inside, VF plane, VI old
     if constexpr (!kPlain) {
         d = hn::Min(hn::Max(plane, c.d_min), c.d_max);
         if (!c.in_range) {
-            ok = hn::And(inside,
-                         hn::RebindMask(di, hn::And(hn::Ge(d, c.zero_f), hn::Le(d, c.one_f))));
-            d = hn::Add(d, c.zero_f);
+            ok = hn::And(inside, hn::RebindMask(di, hn::And(d >= c.zero_f, d <= c.one_f)));
+            d = d + c.zero_f;
         }
     }
     d_bits = hn::BitCast(di, d);
-    auto win = hn::And(ok, hn::Gt(d_bits, old_d));
-    const auto tie = hn::And(ok, hn::Eq(d_bits, old_d));
-    if (!hn::AllFalse(di, tie)) win = hn::Or(win, hn::And(tie, hn::Lt(c.id, load_ids())));
+    auto win = hn::And(ok, d_bits > old_d);
+    const auto tie = hn::And(ok, d_bits == old_d);
+    if (!hn::AllFalse(di, tie)) win = hn::Or(win, hn::And(tie, c.id < load_ids()));
     return win;
 }
 
@@ -990,14 +985,13 @@ HWY_INLINE std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c,
     // (Lanes() is a constant on fixed-width targets: no division.)
     const int lanes = static_cast<int>(hn::Lanes(di));
     for (int column = (x0 - xa) / lanes * lanes; column <= x1 - xa; column += lanes) {
-        const VI offset = hn::Add(hn::Set(di, column), c.iota);
-        const auto columns = hn::AndNot(hn::Lt(offset, start), hn::Not(hn::Gt(offset, end)));
-        const VI di_v = hn::Add(offset, hn::Set(di, xa - t.i0));
-        const VF column_depth = hn::Add(c.d_origin, hn::Mul(c.d_dx, hn::ConvertTo(df, di_v)));
+        const VI offset = hn::Set(di, column) + c.iota;
+        const auto columns = hn::AndNot(offset < start, hn::Not(offset > end));
+        const VI di_v = offset + hn::Set(di, xa - t.i0);
+        const VF column_depth = c.d_origin + c.d_dx * hn::ConvertTo(df, di_v);
         VI edge[3];
         for (int k = 0; k < kEdges; ++k) {
-            edge[k] = hn::Add(hn::Set(di, static_cast<std::int32_t>(base[edges[k]])),
-                              hn::Mul(offset, step_x[k]));
+            edge[k] = hn::Set(di, static_cast<std::int32_t>(base[edges[k]])) + offset * step_x[k];
         }
         const std::size_t first = std::size_t(y0) * width + std::size_t(xa + column);
         std::int32_t* depth = fb.depth_bits.data() + first;
@@ -1006,7 +1000,7 @@ HWY_INLINE std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c,
         // an exact float.
         VF row = hn::Set(df, float(y0 - t.j0));
         VI column_low = none;
-        for (int j = y0; j <= y1; ++j, depth += width, owner += width, row = hn::Add(row, one)) {
+        for (int j = y0; j <= y1; ++j, depth += width, owner += width, row = row + one) {
             const VI old_d = hn::LoadU(di, depth);
             auto inside = columns;
             if constexpr (kEdges > 0) {
@@ -1014,20 +1008,19 @@ HWY_INLINE std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c,
                 // or is.)
                 VI any_negative = edge[0];
                 for (int k = 1; k < kEdges; ++k) any_negative = hn::Or(any_negative, edge[k]);
-                inside = hn::AndNot(hn::Lt(any_negative, c.zero), columns);
-                for (int k = 0; k < kEdges; ++k) edge[k] = hn::Add(edge[k], step_y[k]);
+                inside = hn::AndNot(any_negative < c.zero, columns);
+                for (int k = 0; k < kEdges; ++k) edge[k] = edge[k] + step_y[k];
             }
             VI now = old_d;
             if (kEdges == 0 || !hn::AllFalse(di, inside)) {
-                const VF dy = hn::Mul(d_dy, row);
-                now =
-                    write_pixels<kPlain>(c, inside, hn::Add(column_depth, dy), old_d, depth, owner);
+                const VF dy = d_dy * row;
+                now = write_pixels<kPlain>(c, inside, column_depth + dy, old_d, depth, owner);
             }
             if constexpr (kLeast) column_low = hn::Min(column_low, now);
         }
         // Lanes past the viewport's last column held other pixels.
         if constexpr (kLeast) {
-            low = hn::Min(low, hn::IfThenElse(hn::Gt(offset, last_in_view), none, column_low));
+            low = hn::Min(low, hn::IfThenElse(offset > last_in_view, none, column_low));
         }
     }
     return hn::GetLane(hn::MinOfLanes(di, low));
@@ -1077,33 +1070,30 @@ int draw_narrow(const TriangleSetup& t, Framebuffer& fb) {
     const DI di;
     const VI column = hn::And(c.iota, hn::Set(di, 3));
     const VI row = hn::ShiftRight<2>(c.iota);
-    const auto columns = hn::Not(hn::Gt(column, hn::Set(di, t.i1 - t.i0)));
+    const auto columns = hn::Not(column > hn::Set(di, t.i1 - t.i0));
     VI edge[3], step[3];
     for (int k = 0; k < 3; ++k) {
-        edge[k] = hn::Add(hn::Set(di, static_cast<std::int32_t>(t.f[k])),
-                          hn::Add(hn::Mul(column, c.step_x[k]),
-                                  hn::Mul(row, hn::Set(di, std::int32_t(t.step_y[k])))));
+        edge[k] = hn::Set(di, static_cast<std::int32_t>(t.f[k])) +
+                  (column * c.step_x[k] + row * hn::Set(di, std::int32_t(t.step_y[k])));
         step[k] = hn::Set(di, std::int32_t(t.step_y[k] * kNarrowRows));
     }
-    const VF column_depth = hn::Add(c.d_origin, hn::Mul(c.d_dx, hn::ConvertTo(df, column)));
+    const VF column_depth = c.d_origin + c.d_dx * hn::ConvertTo(df, column);
     const VF d_dy = hn::Set(df, t.d_dy), rows_step = hn::Set(df, float(kNarrowRows));
     VF row_number = hn::ConvertTo(df, row);  // j - j0, exact
     const std::size_t width = std::size_t(fb.width);
     int j = t.j0;
-    for (; j + kNarrowRows - 1 <= t.j1;
-         j += kNarrowRows, row_number = hn::Add(row_number, rows_step)) {
+    for (; j + kNarrowRows - 1 <= t.j1; j += kNarrowRows, row_number = row_number + rows_step) {
         VI any_negative = hn::Or(hn::Or(edge[0], edge[1]), edge[2]);
-        const auto inside = hn::AndNot(hn::Lt(any_negative, c.zero), columns);
-        for (int k = 0; k < 3; ++k) edge[k] = hn::Add(edge[k], step[k]);
+        const auto inside = hn::AndNot(any_negative < c.zero, columns);
+        for (int k = 0; k < 3; ++k) edge[k] = edge[k] + step[k];
         if (hn::AllFalse(di, inside)) continue;
         const std::size_t first = std::size_t(j) * width + std::size_t(t.i0);
         std::int32_t* depth = fb.depth_bits.data() + first;
         std::int32_t* owner = fb.id_data() + first;
         const VI old_d = load_rows(depth, width);
         VI d_bits;
-        const auto win =
-            depth_wins<false>(c, inside, hn::Add(column_depth, hn::Mul(d_dy, row_number)), old_d,
-                              d_bits, [&] { return load_rows(owner, width); });
+        const auto win = depth_wins<false>(c, inside, column_depth + d_dy * row_number, old_d,
+                                           d_bits, [&] { return load_rows(owner, width); });
         if (hn::AllFalse(di, win)) continue;
         // Whole rows of 4 back (lanes that lose keep what was loaded).
         store_rows(hn::IfThenElse(win, d_bits, old_d), depth, width);
@@ -1351,7 +1341,7 @@ bool hidden_by_depth(const Framebuffer& fb, int i0, int i1, int j0, int j1, floa
         for (int x = i0; x <= i1; x += lanes) {
             const auto columns = hn::FirstN(di, std::size_t(i1 - x + 1));
             const VI d = hn::IfThenElse(columns, hn::LoadU(di, row + x), beyond);
-            if (!hn::AllTrue(di, hn::Gt(d, bound))) return false;
+            if (!hn::AllTrue(di, d > bound)) return false;
         }
     }
     return true;
@@ -1545,8 +1535,8 @@ void resolve_simd(Framebuffer& fb, ItemBuffer& out) {
         for (std::size_t p = 0; p < pixels; p += lanes) {
             const VI ids = hn::LoadU(di, fb.id_data() + p);
             const VF d = hn::BitCast(df, hn::LoadU(di, fb.depth_bits.data() + p));
-            const auto is_empty = hn::RebindMask(df, hn::Eq(ids, empty));
-            hn::StoreU(hn::IfThenElse(is_empty, one, hn::Sub(one, d)), df, out.depth.data() + p);
+            const auto is_empty = hn::RebindMask(df, ids == empty);
+            hn::StoreU(hn::IfThenElse(is_empty, one, one - d), df, out.depth.data() + p);
         }
         out.depth.resize(pixels);
     } else {
