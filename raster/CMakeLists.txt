@@ -16,7 +16,8 @@ target_link_libraries(rc5d_raster PUBLIC rc5d_scene PRIVATE hwy::hwy)
 # Every instruction set Highway can target here, the scalar emulation
 # (EMU128) included, so that tests can hold each against the others. Not the
 # scalable ones (SVE, RVV): the kernels keep vectors in arrays and structs,
-# which sizeless types do not allow.
+# which sizeless types do not allow. The per-target parts in
+# detail/*-inl.h (front end, rasteriser) are compiled through it.
 set_source_files_properties(detail/soft_kernels.cpp PROPERTIES
     COMPILE_DEFINITIONS "HWY_COMPILE_ALL_ATTAINABLE;HWY_DISABLED_TARGETS=(HWY_SVE|HWY_SVE2|HWY_SVE_256|HWY_SVE2_128|HWY_RVV)")
 
