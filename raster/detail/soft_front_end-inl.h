@@ -367,7 +367,11 @@ struct StagedLanes {
 //   set_up_small     edge functions and depth planes of the small ones
 //   store_slots      binning: each triangle still live into the next slot,
 //                    with its route (set up later, set up here, or clipped)
-//                    and whether it is large (drawn block by block, first)
+//                    and whether it is large (drawn first, nearest first:
+//                    see draw_occluders)
+//
+// stage_triangles runs the stages up to staging on a vector of triangles,
+// finish_staged the rest on a vector of staged ones, front_end_for both.
 //
 // kAffine: the view's last row is (0, 0, 0, 1), as an area sample's sheared
 // orthographic view has it, and every corner is finite. Then w is 1 exactly
