@@ -1,1259 +1,195 @@
 // SoftRenderer's SIMD kernels, compiled once per instruction set by
 // Highway's foreach_target and chosen at run time. They compute exactly what
 // the scalar reference in soft_common.cpp computes (the tests compare every
-// pixel): the front end transforms, culls and snaps many triangles at once,
-// the rasteriser covers many pixels of a row at once.
+// pixel): the front end (soft_front_end-inl.h) transforms, culls and snaps
+// many triangles at once, the rasteriser (soft_rasterize-inl.h) covers many
+// pixels of a row at once. Here: the order of drawing, and the dispatch.
 #undef HWY_TARGET_INCLUDE
 #define HWY_TARGET_INCLUDE "raster/detail/soft_kernels.cpp"
 #include <hwy/foreach_target.h>  // IWYU pragma: keep
 
 #include <algorithm>
 #include <bit>
-#include <cmath>
-#include <limits>
-#include <type_traits>
+#include <cstdint>
+#include <span>
+#include <vector>
 
 #include <hwy/highway.h>
 
+#include "common/check.h"
 #include "raster/detail/soft_common.h"
 #include "raster/detail/soft_kernels.h"
-#include "common/check.h"
+// (Each per instruction set, as this file is.)
+#include "raster/detail/soft_front_end-inl.h"
+#include "raster/detail/soft_rasterize-inl.h"
+#include "raster/detail/soft_simd-inl.h"
 
 HWY_BEFORE_NAMESPACE();
 namespace rc5d::raster::detail {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-// Fast-route triangles whose snapped corners span at most this many
-// subpixel units (64 pixels) each way are set up in the front end.
-constexpr std::int32_t kSmallExtent = 1 << 14;
+// The drawing after the front end, in stages: set-up (set_up_slot, or
+// clip_slot's pieces), the depth tests before it (draw_fast_slot), and the
+// order of drawing (draw_in_order, or draw_occluders then the rest).
 
-// Boxes larger than this many pixels are drawn block by block.
-constexpr int kBlockedArea = 2 * Framebuffer::kBlock * Framebuffer::kBlock;
-
-using DF = hn::ScalableTag<float>;
-using DI = hn::RebindToSigned<DF>;
-using VF = hn::Vec<DF>;
-using VI = hn::Vec<DI>;
-
-// setup_depth's plane (d_origin, d_dx, d_dy) for the lanes `needed` of
-// corners x, y, d (oriented for positive area) and box origin i0, j0: the
-// same double operations in the same order, a half vector at a time (each
-// half only if it holds a needed lane), so the same bits. The other lanes
-// give what they give.
-template <typename Mask>
-void depth_planes(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI i0, VI j0, Mask needed,
-                  VF& origin, VF& step_x, VF& step_y) {
-    const DF df;
-#if HWY_TARGET == HWY_SCALAR
-    // One lane: the scalar code itself.
-    (void)needed;
-    const SnappedVertex v[3] = {{hn::GetLane(x[0]), hn::GetLane(y[0]), hn::GetLane(d[0])},
-                                {hn::GetLane(x[1]), hn::GetLane(y[1]), hn::GetLane(d[1])},
-                                {hn::GetLane(x[2]), hn::GetLane(y[2]), hn::GetLane(d[2])}};
-    TriangleSetup t{};
-    t.i0 = hn::GetLane(i0);
-    t.j0 = hn::GetLane(j0);
-    setup_depth(v, t);
-    origin = hn::Set(df, t.d_origin);
-    step_x = hn::Set(df, t.d_dx);
-    step_y = hn::Set(df, t.d_dy);
-#else
-    const hn::Half<DF> dfh;
-    const hn::Half<DI> dih;
-    const hn::Repartition<double, DF> dd;
-    using VD = hn::Vec<decltype(dd)>;
-    const VD scale = hn::Set(dd, double(kSubpixelScale)), one = hn::Set(dd, 1.0);
-    std::uint64_t bits = 0;
-    hn::StoreMaskBits(df, hn::RebindMask(df, needed), reinterpret_cast<std::uint8_t*>(&bits));
-    const std::size_t half_lanes = hn::Lanes(dfh);
-    hn::Vec<decltype(dfh)> half_result[3][2];
-    for (int half = 0; half < 2; ++half) {
-        if ((bits >> (half * half_lanes) & ((std::uint64_t{1} << half_lanes) - 1)) == 0) {
-            for (auto& r : half_result) r[half] = hn::Zero(dfh);
-            continue;
-        }
-        const auto wide_i = [&](VI v) {
-            return hn::PromoteTo(dd, half == 0 ? hn::LowerHalf(dih, v) : hn::UpperHalf(dih, v));
-        };
-        const auto wide_f = [&](VF v) {
-            return hn::PromoteTo(dd, half == 0 ? hn::LowerHalf(dfh, v) : hn::UpperHalf(dfh, v));
-        };
-        const VD x0 = wide_i(x[0]), y0 = wide_i(y[0]), d0 = wide_f(d[0]);
-        const VD x1 = hn::Sub(wide_i(x[1]), x0), y1 = hn::Sub(wide_i(y[1]), y0);
-        const VD x2 = hn::Sub(wide_i(x[2]), x0), y2 = hn::Sub(wide_i(y[2]), y0);
-        const VD d1 = hn::Sub(wide_f(d[1]), d0), d2 = hn::Sub(wide_f(d[2]), d0);
-        // area2() in int64 is exact, and so is this (products below 2^47).
-        const VD inverse_area = hn::Div(one, hn::Sub(hn::Mul(x1, y2), hn::Mul(x2, y1)));
-        const VD a = hn::Mul(hn::Sub(hn::Mul(d1, y2), hn::Mul(d2, y1)), inverse_area);
-        const VD b = hn::Mul(hn::Sub(hn::Mul(x1, d2), hn::Mul(x2, d1)), inverse_area);
-        const VD at_origin =
-            hn::Add(hn::Add(d0, hn::Mul(a, hn::Sub(hn::Mul(wide_i(i0), scale), x0))),
-                    hn::Mul(b, hn::Sub(hn::Mul(wide_i(j0), scale), y0)));
-        half_result[0][half] = hn::DemoteTo(dfh, at_origin);
-        half_result[1][half] = hn::DemoteTo(dfh, hn::Mul(a, scale));
-        half_result[2][half] = hn::DemoteTo(dfh, hn::Mul(b, scale));
-    }
-    origin = hn::Combine(df, half_result[0][1], half_result[0][0]);
-    step_x = hn::Combine(df, half_result[1][1], half_result[1][0]);
-    step_y = hn::Combine(df, half_result[2][1], half_result[2][0]);
-#endif
-}
-
-// Draws the one-pixel triangles of a vector (lanes `single`: fast route, box
-// holding the one pixel centre (i0, j0); `index`: each lane's place in
-// `ids`), deciding coverage in SIMD. It makes
-// exactly setup_triangle's decisions: a one-pixel box means every corner lies
-// within 256 units of that centre, so with r = corner - centre the edge
-// function there is -(dX r_a.y - dY r_a.x) (no rounding: 256 D - C), and the
-// area and edge products fit in 32 bits. The depth planes are found in
-// vectors too (depth_planes); the write is shared scalar code, lane by lane.
-template <typename Mask>
-void draw_single_pixels(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI i0, VI j0,
-                        Mask single, VI index, const std::uint32_t* ids, Framebuffer& fb) {
-    const DF df;
-    const DI di;
-    const VI zero = hn::Zero(di);
-    const VI cx = hn::ShiftLeft<kSubpixelBits>(i0), cy = hn::ShiftLeft<kSubpixelBits>(j0);
-    VI rx[3], ry[3];
-    VF rd[3] = {d[0], d[1], d[2]};
-    for (int k = 0; k < 3; ++k) {
-        rx[k] = hn::Sub(x[k], cx);
-        ry[k] = hn::Sub(y[k], cy);
-    }
-    const VI area = hn::Sub(hn::Mul(hn::Sub(rx[1], rx[0]), hn::Sub(ry[2], ry[0])),
-                            hn::Mul(hn::Sub(rx[2], rx[0]), hn::Sub(ry[1], ry[0])));
-    const auto flip = hn::Lt(area, zero);
-    const VI x1 = hn::IfThenElse(flip, rx[2], rx[1]), x2 = hn::IfThenElse(flip, rx[1], rx[2]);
-    const VI y1 = hn::IfThenElse(flip, ry[2], ry[1]), y2 = hn::IfThenElse(flip, ry[1], ry[2]);
-    const auto flip_f = hn::RebindMask(df, flip);
-    const VF d1 = hn::IfThenElse(flip_f, rd[2], rd[1]), d2 = hn::IfThenElse(flip_f, rd[1], rd[2]);
-    rx[1] = x1;
-    rx[2] = x2;
-    ry[1] = y1;
-    ry[2] = y2;
-    rd[1] = d1;
-    rd[2] = d2;
-    auto inside = hn::And(hn::RebindMask(di, single), hn::Not(hn::Eq(area, zero)));
-    for (int k = 0; k < 3; ++k) {
-        const int b = k == 2 ? 0 : k + 1;
-        const VI dx = hn::Sub(rx[b], rx[k]), dy = hn::Sub(ry[b], ry[k]);
-        const VI r = hn::Sub(hn::Mul(dx, ry[k]), hn::Mul(dy, rx[k]));
-        const auto top_left = hn::Or(hn::And(hn::Eq(dy, zero), hn::Gt(dx, zero)), hn::Lt(dy, zero));
-        inside = hn::And(inside, hn::Or(hn::Lt(r, zero), hn::And(top_left, hn::Eq(r, zero))));
-    }
-    if (hn::AllFalse(di, inside)) return;
-
-    // The oriented corners back in absolute units, and their depth plane.
-    VI ax[3], ay[3];
-    for (int k = 0; k < 3; ++k) {
-        ax[k] = hn::Add(rx[k], cx);
-        ay[k] = hn::Add(ry[k], cy);
-    }
-    VF origin, step_x, step_y;
-    depth_planes(ax, ay, rd, i0, j0, inside, origin, step_x, step_y);
-    constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(float);
-    alignas(64) std::int32_t pi[kMax], pj[kMax], mask[kMax], pk[kMax];
-    alignas(64) float ld[3][kMax], po[kMax], px[kMax], py[kMax];
-    for (int k = 0; k < 3; ++k) hn::Store(rd[k], df, ld[k]);
-    hn::Store(origin, df, po);
-    hn::Store(step_x, df, px);
-    hn::Store(step_y, df, py);
-    hn::Store(i0, di, pi);
-    hn::Store(j0, di, pj);
-    hn::Store(hn::VecFromMask(di, inside), di, mask);
-    hn::Store(index, di, pk);
-    for (std::size_t lane = 0; lane < hn::Lanes(di); ++lane) {
-        if (mask[lane] == 0) continue;
-        TriangleSetup t{};
-        t.i0 = t.i1 = pi[lane];
-        t.j0 = t.j1 = pj[lane];
-        t.d_origin = po[lane];
-        t.d_dx = px[lane];
-        t.d_dy = py[lane];
-        t.d_min = std::min({ld[0][lane], ld[1][lane], ld[2][lane]});
-        t.d_max = std::max({ld[0][lane], ld[1][lane], ld[2][lane]});
-        t.id = static_cast<std::int32_t>(ids[pk[lane]]);
-        write_pixel(t, 0, 0, fb);
-    }
-}
-
-// Tests on the batches' boxes, a vector of batches at a time, each of which drops
-// only batches that the front end would find draw nothing.
-//
-// The six planes of the view volume: plane k is a_k . P + c_k, a sum of two
-// rows of the clip transform (x + w >= 0 is the left plane, w - e >= 0 the
-// near one, e >= 0 the far one), and a box all of whose points give less
-// than -margin lies wholly outside it. Every corner in it is then outside in
-// the front end's float arithmetic too: margin, 2^-18 of the largest sum of
-// term magnitudes any corner of the set can have, is far above the rounding
-// of both computations (below 16 float ulps of that sum).
-//
-// The box's projection: with w above the margin everywhere in it, the
-// x / w and y / w of its points lie between those of its clip intervals'
-// ends, and so do those of every corner, and of every piece clipping cuts,
-// the same margin and a slack on the snapped positions covering the
-// rounding. When no pixel centre lies in that rectangle, no triangle's
-// snapped box holds one, and setup_triangle would reject each of them.
-struct BatchTests {
-    VF a[6][3], c[6];
-    VF row[3][3], row_c[3];  // rows x, y, w of the clip transform
-    VF margin, neg_margin;
-
-    BatchTests(const ViewConstants& vc, float max_magnitude) {
-        const DF df;
-        // (row, sign of the row, other row, its sign): x, y, e, w are 0..3.
-        constexpr int kPlanes[6][4] = {{0, 1, 3, 1},  {3, 1, 0, -1}, {1, 1, 3, 1},
-                                       {3, 1, 1, -1}, {3, 1, 2, -1}, {2, 1, 2, 0}};
-        double terms = 0.0;
-        for (int col = 0; col < 4; ++col) {
-            double largest = 0.0;
-            for (int r = 0; r < 4; ++r) largest = std::max(largest, std::abs(double(vc.m[r][col])));
-            terms += 2.0 * largest * (col < 3 ? double(max_magnitude) : 1.0);
-        }
-        margin = hn::Set(df, static_cast<float>(terms * 0x1p-18));
-        neg_margin = hn::Neg(margin);
-        for (int k = 0; k < 6; ++k) {
-            const auto& p = kPlanes[k];
-            for (int col = 0; col < 4; ++col) {
-                const float v = static_cast<float>(p[1] * double(vc.m[p[0]][col]) +
-                                                   p[3] * double(vc.m[p[2]][col]));
-                if (col < 3) {
-                    a[k][col] = hn::Set(df, v);
-                } else {
-                    c[k] = hn::Set(df, v);
-                }
-            }
-        }
-        constexpr int kRows[3] = {0, 1, 3};
-        for (int r = 0; r < 3; ++r) {
-            for (int col = 0; col < 3; ++col) row[r][col] = hn::Set(df, vc.m[kRows[r]][col]);
-            row_c[r] = hn::Set(df, vc.m[kRows[r]][3]);
-        }
-    }
-
-    struct Boxes {
-        VF lo[3], hi[3];
-    };
-    [[nodiscard]] static Boxes load(const ItemSet& items, std::size_t group) {
-        const DF df;
-        Boxes b;
-        for (int axis = 0; axis < 3; ++axis) {
-            b.lo[axis] = hn::LoadU(df, items.batch_lo(axis) + group);
-            b.hi[axis] = hn::LoadU(df, items.batch_hi(axis) + group);
-        }
-        return b;
-    }
-
-    // Lanes whose box lies inside every plane of the view volume by the
-    // margin: each corner in it then passes every outcode test in the front
-    // end's arithmetic too (inside the view, it is inside the guard band and
-    // has w > 0: no culling, no clipping), and those tests are left out.
-    [[nodiscard]] auto inside(const Boxes& b) const {
-        auto in = hn::Not(hn::FirstN(DF(), 0));
-        for (int k = 0; k < 6; ++k) in = hn::And(in, hn::Ge(plane_bound(b, k, false), margin));
-        return in;
-    }
-
-    // Lanes whose box is outside a plane.
-    [[nodiscard]] auto outside(const Boxes& b) const {
-        auto out = hn::FirstN(DF(), 0);
-        for (int k = 0; k < 6; ++k) out = hn::Or(out, hn::Lt(plane_bound(b, k, true), neg_margin));
-        return out;
-    }
-
-    // Plane k's least (or with `greatest`, greatest) value over each box.
-    [[nodiscard]] VF plane_bound(const Boxes& b, int k, bool greatest) const {
-        VF sum = c[k];
-        for (int axis = 0; axis < 3; ++axis) {
-            const VF at_lo = hn::Mul(a[k][axis], b.lo[axis]);
-            const VF at_hi = hn::Mul(a[k][axis], b.hi[axis]);
-            sum = hn::Add(sum, greatest ? hn::Max(at_lo, at_hi) : hn::Min(at_lo, at_hi));
-        }
-        return sum;
-    }
-
-    // Lanes whose box projects between pixel centres (or off the viewport).
-    [[nodiscard]] auto between_centres(const ViewConstants& vc, const Boxes& b) const {
-        const DF df;
-        VF lo[3], hi[3];  // x, y, w over the box, widened by the margin
-        for (int r = 0; r < 3; ++r) {
-            lo[r] = hi[r] = row_c[r];
-            for (int axis = 0; axis < 3; ++axis) {
-                const VF p = hn::Mul(row[r][axis], b.lo[axis]);
-                const VF q = hn::Mul(row[r][axis], b.hi[axis]);
-                lo[r] = hn::Add(lo[r], hn::Min(p, q));
-                hi[r] = hn::Add(hi[r], hn::Max(p, q));
-            }
-            lo[r] = hn::Sub(lo[r], margin);
-            hi[r] = hn::Add(hi[r], margin);
-        }
-        const VF zero = hn::Zero(df);
-        const auto ahead = hn::Gt(lo[2], zero);
-        const VF w_lo = hn::IfThenElse(ahead, lo[2], hn::Set(df, 1.0f));  // no 0 / 0
-        const VF w_hi = hn::IfThenElse(ahead, hi[2], hn::Set(df, 1.0f));
-        const auto quotient_range = [&](int r, VF& least, VF& most) {
-            least = hn::Min(hn::Div(lo[r], w_lo), hn::Div(lo[r], w_hi));
-            most = hn::Max(hn::Div(hi[r], w_lo), hn::Div(hi[r], w_hi));
-        };
-        VF nx0, nx1, ny0, ny1;
-        quotient_range(0, nx0, nx1);
-        quotient_range(1, ny0, ny1);
-        // Snapped-position bounds as project() forms them (rows run down, so
-        // y swaps its ends), in 1/256 pixel.
-        const VF half = hn::Set(df, 0.5f), scale = hn::Set(df, float(kSubpixelScale));
-        const auto snapped = [&](VF ndc, float half_size) {
-            const VF h = hn::Set(df, half_size);
-            return hn::Mul(hn::Sub(hn::Add(hn::Mul(ndc, h), h), half), scale);
-        };
-        const auto centre_between = [&](VF s0, VF s1, float half_size, int size) {
-            // 1/16 pixel plus 2^-17 of the positions' size: far above the
-            // rounding of either computation.
-            const VF relative = hn::Set(df, 0x1p-17f);
-            const VF base = hn::Set(df, 16.0f + half_size * float(kSubpixelScale) * 0x1p-17f);
-            const VF slack = hn::Add(base, hn::Mul(relative, hn::Max(hn::Abs(s0), hn::Abs(s1))));
-            const VF inv = hn::Set(df, 1.0f / float(kSubpixelScale));
-            const VF first = hn::Max(zero, hn::Ceil(hn::Mul(hn::Sub(s0, slack), inv)));
-            const VF last =
-                hn::Min(hn::Set(df, float(size - 1)), hn::Floor(hn::Mul(hn::Add(s1, slack), inv)));
-            return hn::Gt(first, last);  // false for NaN
-        };
-        const auto none_x = centre_between(snapped(nx0, vc.half_width), snapped(nx1, vc.half_width),
-                                           vc.half_width, vc.width);
-        const auto none_y =
-            centre_between(snapped(hn::Neg(ny1), vc.half_height),
-                           snapped(hn::Neg(ny0), vc.half_height), vc.half_height, vc.height);
-        return hn::And(ahead, hn::Or(none_x, none_y));
-    }
-};
-
-// The front end's live lanes, staged: what the rest of its work needs of
-// them (the box and its tests are found again from the snapped corners), at
-// most two vectors' worth, so that that work runs on full vectors.
-struct StagedLanes {
-    static constexpr std::size_t kRoom = 2 * HWY_MAX_BYTES / sizeof(float);
-    alignas(64) std::int32_t index[kRoom], x[3][kRoom], y[3][kRoom], clip[kRoom];
-    alignas(64) float e[3][kRoom], w[3][kRoom];
-    std::size_t count = 0;
-
-    // Drops the first `done` lanes (a vector's worth; fewer are left), one
-    // vector per array.
-    void shift(std::size_t done) {
-        const auto move = [&](auto* a) {
-            const hn::Rebind<std::remove_pointer_t<decltype(a)>, DF> d;
-            hn::StoreU(hn::LoadU(d, a + done), d, a);
-        };
-        move(index);
-        move(clip);
-        for (int c = 0; c < 3; ++c) {
-            move(x[c]);
-            move(y[c]);
-            move(e[c]);
-            move(w[c]);
-        }
-        count -= done;
-    }
-};
-
-// Front end: clip coordinates, route, and (for the fast route) projected and
-// snapped corners, for every triangle of the set. With `fb`, the one-pixel
-// triangles are drawn here and then, and not passed on.
-//
-// In two stages: the triangles of a vector are transformed, culled and
-// snapped, and those still live (often half or fewer: outside the view, or
-// between pixel centres) are staged; the rest (depth, one-pixel drawing,
-// small set-up, the output) then runs on full vectors of staged ones. On
-// AVX-512 that is 3% to 9% of a render at 32^2 and 64^2.
-//
-// kAffine: the view's last row is (0, 0, 0, 1), as an area sample's sheared
-// orthographic view has it, and every corner is finite. Then w is 1 exactly
-// at every corner ((0 x + 0 y) + 0 z + 1 rounds to 1), the divisions by it
-// are identities, and they are left out.
-template <bool kAffine>
-void front_end_for(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& out,
-                   Framebuffer* fb) {
-    const DF df;
-    const DI di;
-    const std::size_t lanes = hn::Lanes(df);
-    // Corner arrays are padded for this many lanes, no more.
-    RC5D_CHECK_LE(lanes, ItemSet::kPadding);
-    const std::size_t n = items.size();
-    out.resize(n);
-
-    VF m[4][4];
-    for (int r = 0; r < 4; ++r) {
-        for (int c = 0; c < 4; ++c) m[r][c] = hn::Set(df, vc.m[r][c]);
-    }
-    const VF half_w = hn::Set(df, vc.half_width), half_h = hn::Set(df, vc.half_height);
-    const VF guard_x = hn::Set(df, vc.guard_x), guard_y = hn::Set(df, vc.guard_y);
-    const VF half = hn::Set(df, 0.5f), scale = hn::Set(df, float(kSubpixelScale));
-    const VF magic = hn::Set(df, kRoundMagic);
-    const VF zero = hn::Zero(df);
-    const VI round_up = hn::Set(di, kSubpixelScale - 1);
-    const VI zero_i = hn::Zero(di);
-    const VI last_column = hn::Set(di, vc.width - 1), last_row = hn::Set(di, vc.height - 1);
-    const VI iota = hn::Iota(di, 0);
-    const VI one_i = hn::Set(di, 1), blocked_area = hn::Set(di, kBlockedArea);
-    const VF two = hn::Set(df, 2.0f), one_f = hn::Set(df, 1.0f);
-    std::size_t live_count = 0;
-    // A clip coordinate is at most its matrix row's entries times the
-    // largest corner coordinate (1 for the last column), in magnitude, plus
-    // rounding: when the set's coordinates are finite and that is far below
-    // the float range, none can overflow or be NaN, and the test is left
-    // out. (An infinite coordinate times a zero entry is NaN, which no bound
-    // catches: such a set is always tested.)
-    double largest_clip = 0.0;
-    for (int r = 0; r < 4; ++r) {
-        double sum = std::abs(double(vc.m[r][3]));
-        for (int col = 0; col < 3; ++col) {
-            sum += std::abs(double(vc.m[r][col])) * double(items.max_magnitude());
-        }
-        largest_clip = std::max(largest_clip, sum);
-    }
-    const bool check_finite = !std::isfinite(items.max_magnitude()) || !(largest_clip < 1e37);
-
-    // The pixel box of snapped corners' extremes: unclamped (ci0..cj1), and
-    // kept to the viewport (i0..j1).
-    struct PixelBox {
-        VI ci0, ci1, cj0, cj1, i0, i1, j0, j1;
-    };
-    const auto pixel_box = [&](VI min_x, VI max_x, VI min_y, VI max_y) {
-        PixelBox b;
-        b.ci0 = hn::ShiftRight<kSubpixelBits>(hn::Add(min_x, round_up));
-        b.ci1 = hn::ShiftRight<kSubpixelBits>(max_x);
-        b.cj0 = hn::ShiftRight<kSubpixelBits>(hn::Add(min_y, round_up));
-        b.cj1 = hn::ShiftRight<kSubpixelBits>(max_y);
-        b.i0 = hn::Max(zero_i, b.ci0);
-        b.i1 = hn::Min(last_column, b.ci1);
-        b.j0 = hn::Max(zero_i, b.cj0);
-        b.j1 = hn::Min(last_row, b.cj1);
-        return b;
-    };
-
-    StagedLanes staged;
-
-    // The first `count_staged` staged lanes: their depth, the one-pixel ones drawn,
-    // the small ones set up, then every one still live stored in the next
-    // slots (in staging order, which is the set's).
-    const auto finish = [&](std::size_t count_staged) {
-        const auto live_lanes = hn::FirstN(di, count_staged);
-        const VI index = hn::LoadU(di, staged.index);
-        const auto clip_i = hn::And(live_lanes, hn::Lt(hn::LoadU(di, staged.clip), zero_i));
-        const auto clip = hn::RebindMask(df, clip_i);
-        VI snapped_x[3], snapped_y[3];
-        VF snapped_d[3];
-        VI min_x = hn::Set(di, std::numeric_limits<std::int32_t>::max()), max_x = hn::Neg(min_x);
-        VI min_y = min_x, max_y = max_x;
-        for (int c = 0; c < 3; ++c) {
-            snapped_x[c] = hn::LoadU(di, staged.x[c]);
-            snapped_y[c] = hn::LoadU(di, staged.y[c]);
-            snapped_d[c] = kAffine
-                               ? hn::LoadU(df, staged.e[c])
-                               : hn::Div(hn::LoadU(df, staged.e[c]), hn::LoadU(df, staged.w[c]));
-            min_x = hn::Min(min_x, snapped_x[c]);
-            max_x = hn::Max(max_x, snapped_x[c]);
-            min_y = hn::Min(min_y, snapped_y[c]);
-            max_y = hn::Max(max_y, snapped_y[c]);
-        }
-        const PixelBox box = pixel_box(min_x, max_x, min_y, max_y);
-        const VI i0 = box.i0, i1 = box.i1, j0 = box.j0, j1 = box.j1;
-        const VI box_area =
-            hn::Mul(hn::Add(hn::Sub(i1, i0), one_i), hn::Add(hn::Sub(j1, j0), one_i));
-        // One pixel centre in the whole (unclamped) box: then every corner
-        // is within 256 units of it, which draw_single_pixels relies on.
-        const auto single = hn::And(hn::Eq(box.ci0, box.ci1), hn::Eq(box.cj0, box.cj1));
-        auto live_i = live_lanes;
-        if (fb != nullptr) {
-            const auto drawn = hn::AndNot(clip_i, hn::And(live_i, single));
-            if (!hn::AllFalse(di, drawn)) {
-                draw_single_pixels(snapped_x, snapped_y, snapped_d, i0, j0, drawn, index,
-                                   items.ids().data(), *fb);
-                out.stats.one_pixel += hn::CountTrue(di, drawn);
-                live_i = hn::AndNot(drawn, live_i);
-            }
-        }
-        if (hn::AllFalse(di, live_i)) return;
-
-        // Set-up, here in SIMD, of the small fast-route triangles: a box
-        // within kSmallExtent subpixel units each way keeps every product
-        // of setup_triangle's edge arithmetic below 2^30, so int32 does it.
-        // Same orientation, box and edge functions, bit for bit.
-        const VI small_limit = hn::Set(di, kSmallExtent + 1);
-        auto small = hn::AndNot(
-            clip_i, hn::And(live_i, hn::And(hn::Gt(small_limit, hn::Sub(max_x, min_x)),
-                                            hn::Gt(small_limit, hn::Sub(max_y, min_y)))));
-        VI edge_f[3], edge_sx[3], edge_sy[3];
-        VF plane_origin, plane_dx, plane_dy;
-        if (!hn::AllFalse(di, small)) {
-            const VI area = hn::Sub(
-                hn::Mul(hn::Sub(snapped_x[1], snapped_x[0]), hn::Sub(snapped_y[2], snapped_y[0])),
-                hn::Mul(hn::Sub(snapped_x[2], snapped_x[0]), hn::Sub(snapped_y[1], snapped_y[0])));
-            // Zero area draws nothing (setup_triangle's answer).
-            const auto flat = hn::And(small, hn::Eq(area, zero_i));
-            live_i = hn::AndNot(flat, live_i);
-            small = hn::AndNot(flat, small);
-            const auto flip = hn::And(small, hn::Lt(area, zero_i));
-            const auto flip_f = hn::RebindMask(df, flip);
-            const VI x1 = snapped_x[1], y1 = snapped_y[1];
-            const VF d1 = snapped_d[1];
-            snapped_x[1] = hn::IfThenElse(flip, snapped_x[2], x1);
-            snapped_x[2] = hn::IfThenElse(flip, x1, snapped_x[2]);
-            snapped_y[1] = hn::IfThenElse(flip, snapped_y[2], y1);
-            snapped_y[2] = hn::IfThenElse(flip, y1, snapped_y[2]);
-            snapped_d[1] = hn::IfThenElse(flip_f, snapped_d[2], d1);
-            snapped_d[2] = hn::IfThenElse(flip_f, d1, snapped_d[2]);
-            const VI box_x = hn::ShiftLeft<kSubpixelBits>(i0);
-            const VI box_y = hn::ShiftLeft<kSubpixelBits>(j0);
-            for (int k = 0; k < 3; ++k) {
-                const int b = k == 2 ? 0 : k + 1;
-                const VI dx = hn::Sub(snapped_x[b], snapped_x[k]);
-                const VI dy = hn::Sub(snapped_y[b], snapped_y[k]);
-                const auto top_left =
-                    hn::Or(hn::And(hn::Eq(dy, zero_i), hn::Gt(dx, zero_i)), hn::Lt(dy, zero_i));
-                // E at the box origin, 256 times F's real-valued form.
-                const VI e = hn::Sub(hn::Mul(dx, hn::Sub(box_y, snapped_y[k])),
-                                     hn::Mul(dy, hn::Sub(box_x, snapped_x[k])));
-                edge_f[k] = hn::IfThenElse(
-                    top_left, hn::ShiftRight<kSubpixelBits>(e),
-                    hn::Sub(hn::ShiftRight<kSubpixelBits>(hn::Add(e, round_up)), one_i));
-                edge_sx[k] = hn::Neg(dy);
-                edge_sy[k] = dx;
-            }
-            depth_planes(snapped_x, snapped_y, snapped_d, i0, j0, hn::And(small, live_i),
-                         plane_origin, plane_dx, plane_dy);
-        }
-        if (hn::AllFalse(di, live_i)) return;
-
-        // The live lanes, compacted as at staging.
-        const std::size_t slot = live_count;
-        const std::size_t count = hn::CountTrue(di, live_i);
-        const VI order = hn::IfThenElseZero(hn::FirstN(di, count), hn::Compress(iota, live_i));
-        const auto take_i = hn::IndicesFromVec(di, order);
-        const auto take_f = hn::IndicesFromVec(df, order);
-        const auto put_i = [&](VI v, std::vector<std::int32_t>& to) {
-            hn::StoreU(hn::TableLookupLanes(v, take_i), di, to.data() + slot);
-        };
-        const auto put_f = [&](VF v, std::vector<float>& to) {
-            hn::StoreU(hn::TableLookupLanes(v, take_f), df, to.data() + slot);
-        };
-        put_i(index, out.index);
-        for (int c = 0; c < 3; ++c) {
-            put_i(snapped_x[c], out.x[c]);
-            put_i(snapped_y[c], out.y[c]);
-            put_f(snapped_d[c], out.d[c]);
-        }
-        const VF nearest = hn::Max(hn::Max(snapped_d[0], snapped_d[1]), snapped_d[2]);
-        put_f(hn::IfThenElse(clip, two, nearest), out.nearest);
-        put_i(hn::VecFromMask(di, hn::Or(clip_i, hn::Gt(box_area, blocked_area))), out.large);
-        put_i(hn::IfThenElse(clip_i, hn::Set(di, kClipped),
-                             hn::IfThenElseZero(small, hn::Set(di, kSmall))),
-              out.route);
-        if (!hn::AllFalse(di, hn::And(small, live_i))) {
-            put_i(i0, out.i0);
-            put_i(i1, out.i1);
-            put_i(j0, out.j0);
-            put_i(j1, out.j1);
-            for (int k = 0; k < 3; ++k) {
-                put_i(edge_f[k], out.f[k]);
-                put_i(edge_sx[k], out.step_x[k]);
-                put_i(edge_sy[k], out.step_y[k]);
-            }
-            put_f(plane_origin, out.d_origin);
-            put_f(plane_dx, out.d_dx);
-            put_f(plane_dy, out.d_dy);
-        }
-        live_count += count;
-    };
-
-    // The triangles of one vector, from `base` on. With `wholly_inside`
-    // (std::true_type: their batch lies inside every plane of the view, and
-    // no coordinate can overflow), none is culled or clipped, so the
-    // outcodes are not computed, and the depth row only for live vectors.
-    const auto lanes_from = [&](std::size_t base, auto wholly_inside) {
-        constexpr bool kInside = decltype(wholly_inside)::value;
-        VI min_x = hn::Set(di, std::numeric_limits<std::int32_t>::max()), max_x = hn::Neg(min_x);
-        VI min_y = min_x, max_y = max_x;
-        auto all_left = hn::FirstN(df, n - base), all_right = all_left, all_bottom = all_left,
-             all_top = all_left, all_near = all_left, all_far = all_left;
-        auto clip = hn::FirstN(df, 0);  // none yet
-        auto not_finite = hn::FirstN(df, 0);
-        const auto valid = hn::FirstN(df, n - base);
-        VF clip_coords[3][4];
-        VF corner_z[3];
-        const auto clip_row = [&](int r, VF x, VF y, VF z) {
-            const VF p = hn::Mul(m[r][0], x);
-            const VF q = hn::Mul(m[r][1], y);
-            const VF s = hn::Mul(m[r][2], z);
-            return hn::Add(hn::Add(hn::Add(p, q), s), m[r][3]);
-        };
-        for (int c = 0; c < 3; ++c) {
-            const VF x = hn::LoadU(df, items.corner(c, 0) + base);
-            const VF y = hn::LoadU(df, items.corner(c, 1) + base);
-            const VF z = hn::LoadU(df, items.corner(c, 2) + base);
-            VF(&clip_coord)[4] = clip_coords[c];
-            clip_coord[3] = kAffine ? one_f : clip_row(3, x, y, z);
-            if constexpr (kInside) {
-                clip_coord[0] = clip_row(0, x, y, z);
-                clip_coord[1] = clip_row(1, x, y, z);
-                corner_z[c] = z;  // e waits for a live lane
-                continue;
-            }
-            for (int r = 0; r < 3; ++r) clip_coord[r] = clip_row(r, x, y, z);
-            const VF cx = clip_coord[0], cy = clip_coord[1], ce = clip_coord[2], cw = clip_coord[3];
-            if (check_finite) {
-                not_finite = hn::Or(not_finite,
-                                    hn::Not(hn::And(hn::And(hn::IsFinite(cx), hn::IsFinite(cy)),
-                                                    hn::And(hn::IsFinite(ce), hn::IsFinite(cw)))));
-            }
-            const VF neg_w = hn::Neg(cw);
-            // Beyond the near plane, or at or behind the eye's plane (never
-            // so for a well-formed view; see outcode); too near to be cut
-            // pixel by pixel (see route).
-            const auto behind_eye = hn::Not(hn::Gt(cw, zero));
-            const auto near = hn::Or(hn::Gt(ce, cw), behind_eye);
-            const auto too_near = hn::Or(hn::Gt(hn::Mul(ce, half), cw), behind_eye);
-            all_left = hn::And(all_left, hn::Lt(cx, neg_w));
-            all_right = hn::And(all_right, hn::Gt(cx, cw));
-            all_bottom = hn::And(all_bottom, hn::Lt(cy, neg_w));
-            all_top = hn::And(all_top, hn::Gt(cy, cw));
-            all_near = hn::And(all_near, near);
-            all_far = hn::And(all_far, hn::Lt(ce, zero));
-            // |x| > g is outcode's x > g || x < -g for every g, NaN included.
-            const VF gx = kAffine ? guard_x : hn::Mul(guard_x, cw);
-            const VF gy = kAffine ? guard_y : hn::Mul(guard_y, cw);
-            const auto guard = hn::Or(hn::Gt(hn::Abs(cx), gx), hn::Gt(hn::Abs(cy), gy));
-            clip = hn::Or(clip, hn::Or(too_near, guard));
-        }
-        if constexpr (kInside) {
-            all_left = all_right = all_bottom = all_top = all_near = all_far = hn::FirstN(df, 0);
-        }
-        const auto culled = hn::Or(hn::Or(hn::Or(all_left, all_right), hn::Or(all_bottom, all_top)),
-                                   hn::Or(hn::Or(all_near, all_far), not_finite));
-        // Views often see few of the triangles, and neighbours in a set tend
-        // to be culled together.
-        if (!kInside && hn::AllTrue(df, hn::Or(culled, hn::Not(valid)))) return;
-
-        // Projection for the fast route (other lanes are ignored).
-        VI snapped_x[3], snapped_y[3];
-        for (int c = 0; c < 3; ++c) {
-            const VF cx = clip_coords[c][0], cy = clip_coords[c][1], cw = clip_coords[c][3];
-            const VF nx = kAffine ? cx : hn::Div(cx, cw), ny = kAffine ? cy : hn::Div(cy, cw);
-            const VF wx = hn::Add(hn::Mul(nx, half_w), half_w);
-            const VF wy = hn::Add(hn::Mul(hn::Neg(ny), half_h), half_h);
-            const VF sx = hn::Mul(hn::Sub(wx, half), scale);
-            const VF sy = hn::Mul(hn::Sub(wy, half), scale);
-            VF rx = hn::Sub(hn::Add(sx, magic), magic);
-            VF ry = hn::Sub(hn::Add(sy, magic), magic);
-#if HWY_TARGET == HWY_SCALAR || HWY_TARGET == HWY_EMU128
-            // These targets convert with a C++ cast, which is undefined for
-            // NaN (a corner in the eye's plane, whose lane is never live):
-            // 0 in its place. (The x86 instructions define it.)
-            rx = hn::IfThenElseZero(hn::Eq(rx, rx), rx);
-            ry = hn::IfThenElseZero(hn::Eq(ry, ry), ry);
-#endif
-            const VI ix = hn::ConvertTo(di, rx), iy = hn::ConvertTo(di, ry);
-            min_x = hn::Min(min_x, ix);
-            max_x = hn::Max(max_x, ix);
-            min_y = hn::Min(min_y, iy);
-            max_y = hn::Max(max_y, iy);
-            snapped_x[c] = ix;
-            snapped_y[c] = iy;
-        }
-        // Fast-route triangles whose box holds no pixel centre of the
-        // viewport go no further (setup_triangle would reject them too).
-        const PixelBox box = pixel_box(min_x, max_x, min_y, max_y);
-        const VI i0 = box.i0, i1 = box.i1, j0 = box.j0, j1 = box.j1;
-        const auto empty = hn::RebindMask(df, hn::Or(hn::Gt(i0, i1), hn::Gt(j0, j1)));
-        const auto live = hn::AndNot(hn::Or(culled, hn::AndNot(clip, empty)), valid);
-        // Most small triangles of a large set cover no pixel centre: the
-        // rest of the work is theirs alone.
-        if (hn::AllFalse(df, live)) return;
-        if constexpr (kInside) {
-            for (int c = 0; c < 3; ++c) {
-                clip_coords[c][2] = clip_row(2, hn::LoadU(df, items.corner(c, 0) + base),
-                                             hn::LoadU(df, items.corner(c, 1) + base), corner_z[c]);
-            }
-        }
-        // The live lanes, moved to the front in registers and stored as
-        // whole vectors after those staged before: a compressing store to
-        // memory is slow on some CPUs (AMD Zen 4), and Compress itself is
-        // slow where it is emulated (AVX2 builds a table each time), so it
-        // finds the permutation once and a lane shuffle applies it.
-        const std::size_t count = hn::CountTrue(df, live);
-        const auto live_i = hn::RebindMask(di, live);
-        const VI order = hn::IfThenElseZero(hn::FirstN(di, count), hn::Compress(iota, live_i));
-        const auto take_i = hn::IndicesFromVec(di, order);
-        const auto take_f = hn::IndicesFromVec(df, order);
-        const auto stage_i = [&](VI v, std::int32_t* to) {
-            hn::StoreU(hn::TableLookupLanes(v, take_i), di, to + staged.count);
-        };
-        const auto stage_f = [&](VF v, float* to) {
-            hn::StoreU(hn::TableLookupLanes(v, take_f), df, to + staged.count);
-        };
-        stage_i(hn::Add(hn::Set(di, std::int32_t(base)), iota), staged.index);
-        for (int c = 0; c < 3; ++c) {
-            stage_i(snapped_x[c], staged.x[c]);
-            stage_i(snapped_y[c], staged.y[c]);
-            stage_f(clip_coords[c][2], staged.e[c]);
-            if constexpr (!kAffine) stage_f(clip_coords[c][3], staged.w[c]);
-        }
-        stage_i(hn::VecFromMask(di, hn::RebindMask(di, clip)), staged.clip);
-        staged.count += count;
-        if (staged.count >= lanes) {
-            finish(lanes);
-            staged.shift(lanes);
-        }
-    };
-
-    // Batches whose box lies outside one of the view's planes, or projects
-    // between pixel centres, hold only triangles that would draw nothing:
-    // they are skipped, many at a time, before any of their corners is read.
-    const BatchTests tests(vc, items.max_magnitude());
-    const std::size_t batches = items.batch_count();
-    for (std::size_t group = 0; group < batches; group += lanes) {
-        const BatchTests::Boxes boxes = BatchTests::load(items, group);
-        const auto valid = hn::FirstN(df, batches - group);
-        const auto in_view = hn::AndNot(tests.outside(boxes), valid);
-        const auto seen = hn::AndNot(tests.between_centres(vc, boxes), in_view);
-        out.stats.culled_batches += std::min(lanes, batches - group) - hn::CountTrue(df, in_view);
-        out.stats.empty_batches += hn::CountTrue(df, in_view) - hn::CountTrue(df, seen);
-        std::uint64_t bits = 0, inside_bits = 0;
-        hn::StoreMaskBits(df, seen, reinterpret_cast<std::uint8_t*>(&bits));
-        if (bits == 0) continue;
-        if (!check_finite) {
-            hn::StoreMaskBits(df, hn::And(seen, tests.inside(boxes)),
-                              reinterpret_cast<std::uint8_t*>(&inside_bits));
-            out.stats.inside_batches += std::size_t(std::popcount(inside_bits));
-        }
-        for (; bits != 0; bits &= bits - 1) {
-            const std::size_t batch = std::size_t(std::countr_zero(bits));
-            const std::size_t first = (group + batch) * ItemSet::kBatch;
-            const std::size_t last = std::min(n, first + ItemSet::kBatch);
-            const bool wholly_inside = (inside_bits >> batch & 1) != 0;
-            for (std::size_t base = first; base < last; base += lanes) {
-                if (wholly_inside) {
-                    lanes_from(base, std::true_type{});
-                } else {
-                    lanes_from(base, std::false_type{});
-                }
-            }
-        }
-    }
-    if (staged.count > 0) finish(staged.count);
-    out.live_count = live_count;
-}
-
-void front_end(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& out,
-               Framebuffer* fb) {
-    const bool affine = vc.m[3][0] == 0.0f && vc.m[3][1] == 0.0f && vc.m[3][2] == 0.0f &&
-                        vc.m[3][3] == 1.0f && std::isfinite(items.max_magnitude());
-    if (affine) {
-        front_end_for<true>(items, vc, out, fb);
+// Draws a set-up triangle: row by row when its box is small and its edge
+// functions fit in 32 bits, else block by block.
+HWY_INLINE void draw_set_up(const TriangleSetup& setup, Framebuffer& fb, SoftStats& stats) {
+    ++stats.set_up;
+    if (setup.fits_int32 && (setup.i1 - setup.i0 + 1) * (setup.j1 - setup.j0 + 1) <= kBlockedArea) {
+        rasterize_rows(setup, fb);
     } else {
-        front_end_for<false>(items, vc, out, fb);
+        rasterize_blocks(setup, fb, stats);
     }
 }
 
-// What the span loops of one triangle share.
-struct SpanConstants {
-    VI iota, zero, id;
-    VI step_x[3];
-    VF zero_f, one_f, d_origin, d_dx, d_min, d_max;
-    // The corners' depth range lies in (0, 1]: a clamped plane value is
-    // then never beyond the far plane, above 1 or -0.
-    bool in_range;
+// Slot n's snapped corners (fast route).
+HWY_INLINE void slot_corners(const FrontEndScratch& scratch, std::size_t n, SnappedVertex (&v)[3]) {
+    for (int c = 0; c < 3; ++c) v[c] = {scratch.x[c][n], scratch.y[c][n], scratch.d[c][n]};
+}
 
-    explicit SpanConstants(const TriangleSetup& t) {
-        const DF df;
-        const DI di;
-        iota = hn::Iota(di, 0);
-        zero = hn::Zero(di);
-        id = hn::Set(di, t.id);
-        for (int k = 0; k < 3; ++k) step_x[k] = hn::Set(di, static_cast<std::int32_t>(t.step_x[k]));
-        zero_f = hn::Zero(df);
-        one_f = hn::Set(df, 1.0f);
-        d_origin = hn::Set(df, t.d_origin);
-        d_dx = hn::Set(df, t.d_dx);
-        d_min = hn::Set(df, t.d_min);
-        d_max = hn::Set(df, t.d_max);
-        in_range = t.d_min > 0.0f && t.d_max <= 1.0f;
+HWY_INLINE std::int32_t slot_id(const ItemSet& items, const FrontEndScratch& scratch,
+                                std::size_t n) {
+    return static_cast<std::int32_t>(items.ids()[std::size_t(scratch.index[n])]);
+}
+
+// Sets up fast-route slot n; false when it covers no pixel centre. The
+// front end set up a small one: of its corners, only their depths are
+// read. Another one's are read here unless `corners` has them.
+HWY_INLINE bool set_up_slot(const ItemSet& items, const ViewConstants& vc,
+                            const FrontEndScratch& scratch, std::size_t n, TriangleSetup& setup,
+                            const SnappedVertex* corners = nullptr) {
+    const std::int32_t id = slot_id(items, scratch, n);
+    if (scratch.route[n] != kSmall) {
+        SnappedVertex snapped[3];
+        if (corners != nullptr) {
+            std::copy(corners, corners + 3, snapped);
+        } else {
+            slot_corners(scratch, n, snapped);
+        }
+        return setup_triangle(snapped, vc.width, vc.height, id, setup);
+    }
+    setup.i0 = scratch.i0[n];
+    setup.i1 = scratch.i1[n];
+    setup.j0 = scratch.j0[n];
+    setup.j1 = scratch.j1[n];
+    for (int e = 0; e < 3; ++e) {
+        setup.f[e] = scratch.f[e][n];
+        setup.step_x[e] = scratch.step_x[e][n];
+        setup.step_y[e] = scratch.step_y[e][n];
+    }
+    setup.fits_int32 = true;
+    setup.d_origin = scratch.d_origin[n];
+    setup.d_dx = scratch.d_dx[n];
+    setup.d_dy = scratch.d_dy[n];
+    const float d0 = scratch.d[0][n], d1 = scratch.d[1][n], d2 = scratch.d[2][n];
+    setup.d_min = std::min({d0, d1, d2});
+    setup.d_max = std::max({d0, d1, d2});
+    setup.id = id;
+    return true;
+}
+
+// Clips slot n (clip route), from the set's corners, and hands each set-up
+// piece to `use`.
+template <typename Use>
+void clip_slot(const ItemSet& items, const ViewConstants& vc, FrontEndScratch& scratch,
+               std::size_t n, Use&& use) {
+    const auto k = std::size_t(scratch.index[n]);
+    ClipVertex corners[3];
+    for (int c = 0; c < 3; ++c) {
+        corners[c] =
+            to_clip(vc, items.corner(c, 0)[k], items.corner(c, 1)[k], items.corner(c, 2)[k]);
+    }
+    ++scratch.stats.clipped;
+    clip_and_draw(vc, corners, static_cast<std::int32_t>(items.ids()[k]), use);
+}
+
+// Draws fast-route slot n, unless the depth already drawn hides it (tested
+// before set-up, on the box and the nearest corner).
+HWY_INLINE void draw_fast_slot(const ItemSet& items, const ViewConstants& vc,
+                               FrontEndScratch& scratch, std::size_t n, Framebuffer& fb) {
+    // (The front end found the box of a small one.)
+    const bool small = scratch.route[n] == kSmall;
+    SnappedVertex snapped[3];
+    if (!small) slot_corners(scratch, n, snapped);
+    const bool hidden = small ? hidden_before_setup(fb, scratch.i0[n], scratch.i1[n], scratch.j0[n],
+                                                    scratch.j1[n], scratch.nearest[n])
+                              : hidden_before_setup(fb, snapped, scratch.nearest[n]);
+    if (hidden) {
+        ++scratch.stats.hidden;
+        return;
+    }
+    TriangleSetup setup;
+    if (set_up_slot(items, vc, scratch, n, setup, small ? nullptr : snapped)) {
+        draw_set_up(setup, fb, scratch.stats);
+    }
+}
+
+// Every live triangle in the order given (indices into items).
+HWY_INLINE void draw_in_order(const ItemSet& items, const ViewConstants& vc,
+                              FrontEndScratch& scratch, std::span<const std::uint32_t> order,
+                              Framebuffer& fb) {
+    RC5D_CHECK_EQ(order.size(), items.size());
+    scratch.slot_of.assign(items.size(), -1);
+    for (std::size_t n = 0; n < scratch.live_count; ++n) {
+        scratch.slot_of[std::size_t(scratch.index[n])] = static_cast<std::int32_t>(n);
+    }
+    const auto draw = [&](const TriangleSetup& setup) { draw_set_up(setup, fb, scratch.stats); };
+    for (const std::uint32_t k : order) {
+        const std::int32_t slot = scratch.slot_of[k];
+        if (slot < 0) continue;
+        if (scratch.route[std::size_t(slot)] == kClipped) {
+            clip_slot(items, vc, scratch, std::size_t(slot), draw);
+        } else {
+            draw_fast_slot(items, vc, scratch, std::size_t(slot), fb);
+        }
+    }
+}
+
+// The large triangles and the pieces of clipped ones, set up, with the keys
+// that order them nearest first: by their depth at their box's centre (a
+// clipped piece reaches the near plane, so its nearest corner says little).
+struct Occluders {
+    std::vector<TriangleSetup>& prepared;
+    std::vector<std::uint64_t>& keys;  // sort key, index into prepared
+
+    // Sort keys: the depth's bits turned so that nearer sorts first (the
+    // usual order-preserving map of float bits to unsigned ones, inverted),
+    // then the index. Integer keys sort faster than pairs under a predicate.
+    void operator()(const TriangleSetup& setup) const {
+        const auto bits = std::bit_cast<std::uint32_t>(centre_depth(setup));
+        const std::uint32_t nearer_first = (bits & 0x80000000u) != 0 ? bits : ~bits & 0x7FFFFFFFu;
+        keys.push_back(std::uint64_t{nearer_first} << 32 | prepared.size());
+        prepared.push_back(setup);
     }
 };
 
-// The depth test and write of one vector of pixels: lanes `inside` are
-// covered, `plane` holds the plane's depth there and `old_d` the depth bits
-// the pixels hold, which are returned as they are after. pixel_depth and
-// the depth rule, in vectors: Max and Min are its clamps' a > b ? a : b and
-// a < b ? a : b on every target while b (a bound, finite) is not NaN; the
-// ids are read only on a tie. With kPlain the caller knows that every plane
-// value here lies in [d_min, d_max] and in (0, 1]: pixel_depth then keeps it
-// as it is.
-template <bool kPlain, typename Mask, typename LoadIds>
-HWY_INLINE Mask depth_wins(const SpanConstants& c, Mask inside, VF plane, VI old_d, VI& d_bits,
-                           LoadIds&& load_ids) {
-    const DI di;
-    VF d = plane;
-    auto ok = inside;
-    if constexpr (!kPlain) {
-        d = hn::Min(hn::Max(plane, c.d_min), c.d_max);
-        if (!c.in_range) {
-            ok = hn::And(inside,
-                         hn::RebindMask(di, hn::And(hn::Ge(d, c.zero_f), hn::Le(d, c.one_f))));
-            d = hn::Add(d, c.zero_f);
+// The occluders set up and drawn nearest first, to seed the coarse depth.
+HWY_INLINE void draw_occluders(const ItemSet& items, const ViewConstants& vc,
+                               FrontEndScratch& scratch, Framebuffer& fb) {
+    Occluders keep{scratch.prepared, scratch.occluders};
+    keep.prepared.clear();
+    keep.keys.clear();
+    for (std::size_t n = 0; n < scratch.live_count; ++n) {
+        if (scratch.large[n] == 0) continue;
+        if (scratch.route[n] == kClipped) {
+            clip_slot(items, vc, scratch, n, keep);
+        } else {
+            TriangleSetup setup;
+            if (set_up_slot(items, vc, scratch, n, setup)) keep(setup);
         }
     }
-    d_bits = hn::BitCast(di, d);
-    auto win = hn::And(ok, hn::Gt(d_bits, old_d));
-    const auto tie = hn::And(ok, hn::Eq(d_bits, old_d));
-    if (!hn::AllFalse(di, tie)) win = hn::Or(win, hn::And(tie, hn::Lt(c.id, load_ids())));
-    return win;
-}
-
-template <bool kPlain = false, typename Mask>
-HWY_INLINE VI write_pixels(const SpanConstants& c, Mask inside, VF plane, VI old_d,
-                           std::int32_t* depth, std::int32_t* owner) {
-    const DI di;
-    VI d_bits;
-    const auto win =
-        depth_wins<kPlain>(c, inside, plane, old_d, d_bits, [&] { return hn::LoadU(di, owner); });
-    // The depth is stored whole (lanes that lose keep what was loaded; one
-    // render owns its buffer), the ids where they change.
-    const VI now = hn::IfThenElse(win, d_bits, old_d);
-    hn::StoreU(now, di, depth);
-    hn::BlendedStore(c.id, win, di, owner);
-    return now;
-}
-
-// Covers columns x0..x1 of rows y0..y1 (inside the triangle's box), one
-// column of Lanes() pixels at a time from column xa <= x0 (the block's
-// first, for the block path: then a vector holds the same pixels in every
-// row of the block), top to bottom: each pixel is written at most once, so
-// the order is free. Only kEdges edges are tested, those numbered in
-// `edges`, their functions at (xa, y0) given in `base` (exact in 32 bits
-// there; the others hold everywhere). A column's edge values and
-// depth-plane part are formed once and the edges stepped a row at a time;
-// integer arithmetic wraps, so the lanes outside x0..x1 may overflow: they
-// are masked. With kLeast, returns the least depth bits, afterwards, of the
-// pixels the vectors held in rows y0..y1 (negative while one is empty).
-// kPlain: see write_pixels.
-template <bool kLeast, int kEdges, bool kPlain>
-HWY_INLINE std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c, int xa, int x0,
-                                 int x1, int y0, int y1, const std::int64_t (&base)[3],
-                                 const int (&edges)[3], Framebuffer& fb) {
-    const DF df;
-    const DI di;
-    const VF d_dy = hn::Set(df, t.d_dy), one = hn::Set(df, 1.0f);
-    const VI none = hn::Set(di, std::numeric_limits<std::int32_t>::max());
-    VI low = none;
-    const VI start = hn::Set(di, x0 - xa), end = hn::Set(di, x1 - xa);
-    const VI last_in_view = hn::Set(di, fb.width - 1 - xa);
-    VI step_x[3], step_y[3];
-    for (int k = 0; k < kEdges; ++k) {
-        step_x[k] = c.step_x[edges[k]];
-        step_y[k] = hn::Set(di, std::int32_t(t.step_y[edges[k]]));
-    }
-    const std::size_t width = std::size_t(fb.width);
-    // (Lanes() is a constant on fixed-width targets: no division.)
-    const int lanes = static_cast<int>(hn::Lanes(di));
-    for (int column = (x0 - xa) / lanes * lanes; column <= x1 - xa; column += lanes) {
-        const VI offset = hn::Add(hn::Set(di, column), c.iota);
-        const auto columns = hn::AndNot(hn::Lt(offset, start), hn::Not(hn::Gt(offset, end)));
-        const VI di_v = hn::Add(offset, hn::Set(di, xa - t.i0));
-        const VF column_depth = hn::Add(c.d_origin, hn::Mul(c.d_dx, hn::ConvertTo(df, di_v)));
-        VI edge[3];
-        for (int k = 0; k < kEdges; ++k) {
-            edge[k] = hn::Add(hn::Set(di, static_cast<std::int32_t>(base[edges[k]])),
-                              hn::Mul(offset, step_x[k]));
-        }
-        const std::size_t first = std::size_t(y0) * width + std::size_t(xa + column);
-        std::int32_t* depth = fb.depth_bits.data() + first;
-        std::int32_t* owner = fb.id_data() + first;
-        // The row's depth part d_dy * float(j - j0), the row number kept as
-        // an exact float.
-        VF row = hn::Set(df, float(y0 - t.j0));
-        VI column_low = none;
-        for (int j = y0; j <= y1; ++j, depth += width, owner += width, row = hn::Add(row, one)) {
-            const VI old_d = hn::LoadU(di, depth);
-            auto inside = columns;
-            if constexpr (kEdges > 0) {
-                // (Highway 1.0 has no integer >= or <=: all >= 0 iff their
-                // or is.)
-                VI any_negative = edge[0];
-                for (int k = 1; k < kEdges; ++k) any_negative = hn::Or(any_negative, edge[k]);
-                inside = hn::AndNot(hn::Lt(any_negative, c.zero), columns);
-                for (int k = 0; k < kEdges; ++k) edge[k] = hn::Add(edge[k], step_y[k]);
-            }
-            VI now = old_d;
-            if (kEdges == 0 || !hn::AllFalse(di, inside)) {
-                const VF dy = hn::Mul(d_dy, row);
-                now =
-                    write_pixels<kPlain>(c, inside, hn::Add(column_depth, dy), old_d, depth, owner);
-            }
-            if constexpr (kLeast) column_low = hn::Min(column_low, now);
-        }
-        // Lanes past the viewport's last column held other pixels.
-        if constexpr (kLeast) {
-            low = hn::Min(low, hn::IfThenElse(hn::Gt(offset, last_in_view), none, column_low));
+    // Distinct keys, so the drawing order does not depend on the sort either.
+    std::sort(keep.keys.begin(), keep.keys.end());
+    for (const std::uint64_t key : keep.keys) {
+        const TriangleSetup& setup = keep.prepared[std::size_t(key & 0xFFFFFFFFu)];
+        if (hidden_by_coarse(fb, setup.i0, setup.i1, setup.j0, setup.j1, setup.d_max)) {
+            ++scratch.stats.hidden;
+        } else {
+            draw_set_up(setup, fb, scratch.stats);
         }
     }
-    return hn::GetLane(hn::MinOfLanes(di, low));
-}
-
-// Vectors of kNarrowRows rows of 4 pixels, where a vector holds 8 or 16
-// lanes (AVX2, AVX-512); none elsewhere.
-#if !HWY_HAVE_SCALABLE && (HWY_MAX_BYTES == 32 || HWY_MAX_BYTES == 64)
-constexpr int kNarrowRows = HWY_MAX_BYTES / 16;
-
-// Rows j0 .. j0 + kNarrowRows - 1 at columns i0 .. i0 + 3, as one vector (a
-// row per quarter or half), and back.
-using D4 = hn::FixedTag<std::int32_t, 4>;
-HWY_INLINE VI load_rows(const std::int32_t* p, std::size_t width) {
-    const D4 d4;
-#if HWY_MAX_BYTES == 64
-    const hn::Half<DI> dh;
-    return hn::Combine(DI(),
-                       hn::Combine(dh, hn::LoadU(d4, p + 3 * width), hn::LoadU(d4, p + 2 * width)),
-                       hn::Combine(dh, hn::LoadU(d4, p + width), hn::LoadU(d4, p)));
-#else
-    return hn::Combine(DI(), hn::LoadU(d4, p + width), hn::LoadU(d4, p));
-#endif
-}
-HWY_INLINE void store_rows(VI v, std::int32_t* p, std::size_t width) {
-    const D4 d4;
-#if HWY_MAX_BYTES == 64
-    const hn::Half<DI> dh;
-    const auto lo = hn::LowerHalf(dh, v), hi = hn::UpperHalf(dh, v);
-    hn::StoreU(hn::LowerHalf(d4, lo), d4, p);
-    hn::StoreU(hn::UpperHalf(d4, lo), d4, p + width);
-    hn::StoreU(hn::LowerHalf(d4, hi), d4, p + 2 * width);
-    hn::StoreU(hn::UpperHalf(d4, hi), d4, p + 3 * width);
-#else
-    hn::StoreU(hn::LowerHalf(d4, v), d4, p);
-    hn::StoreU(hn::UpperHalf(d4, v), d4, p + width);
-#endif
-}
-
-// A box at most 4 pixels wide (tall slivers, common in area samples),
-// kNarrowRows rows per vector, lane l holding column l % 4 of row l / 4:
-// the same per-pixel operations as draw_box, on a fraction of the vectors.
-// Returns the first row left to draw (fewer than kNarrowRows remain).
-int draw_narrow(const TriangleSetup& t, Framebuffer& fb) {
-    const SpanConstants c(t);
-    const DF df;
-    const DI di;
-    const VI column = hn::And(c.iota, hn::Set(di, 3));
-    const VI row = hn::ShiftRight<2>(c.iota);
-    const auto columns = hn::Not(hn::Gt(column, hn::Set(di, t.i1 - t.i0)));
-    VI edge[3], step[3];
-    for (int k = 0; k < 3; ++k) {
-        edge[k] = hn::Add(hn::Set(di, static_cast<std::int32_t>(t.f[k])),
-                          hn::Add(hn::Mul(column, c.step_x[k]),
-                                  hn::Mul(row, hn::Set(di, std::int32_t(t.step_y[k])))));
-        step[k] = hn::Set(di, std::int32_t(t.step_y[k] * kNarrowRows));
-    }
-    const VF column_depth = hn::Add(c.d_origin, hn::Mul(c.d_dx, hn::ConvertTo(df, column)));
-    const VF d_dy = hn::Set(df, t.d_dy), rows_step = hn::Set(df, float(kNarrowRows));
-    VF row_number = hn::ConvertTo(df, row);  // j - j0, exact
-    const std::size_t width = std::size_t(fb.width);
-    int j = t.j0;
-    for (; j + kNarrowRows - 1 <= t.j1;
-         j += kNarrowRows, row_number = hn::Add(row_number, rows_step)) {
-        VI any_negative = hn::Or(hn::Or(edge[0], edge[1]), edge[2]);
-        const auto inside = hn::AndNot(hn::Lt(any_negative, c.zero), columns);
-        for (int k = 0; k < 3; ++k) edge[k] = hn::Add(edge[k], step[k]);
-        if (hn::AllFalse(di, inside)) continue;
-        const std::size_t first = std::size_t(j) * width + std::size_t(t.i0);
-        std::int32_t* depth = fb.depth_bits.data() + first;
-        std::int32_t* owner = fb.id_data() + first;
-        const VI old_d = load_rows(depth, width);
-        VI d_bits;
-        const auto win =
-            depth_wins<false>(c, inside, hn::Add(column_depth, hn::Mul(d_dy, row_number)), old_d,
-                              d_bits, [&] { return load_rows(owner, width); });
-        if (hn::AllFalse(di, win)) continue;
-        // Whole rows of 4 back (lanes that lose keep what was loaded).
-        store_rows(hn::IfThenElse(win, d_bits, old_d), depth, width);
-        store_rows(hn::IfThenElse(win, c.id, load_rows(owner, width)), owner, width);
-    }
-    return j;
-}
-#endif
-
-// A small triangle whose edge functions fit in 32 bits: its whole box.
-void rasterize_rows(const TriangleSetup& t, Framebuffer& fb) {
-    const std::int64_t f[3] = {t.f[0], t.f[1], t.f[2]};
-    constexpr int kAll[3] = {0, 1, 2};
-    int j0 = t.j0;
-#if !HWY_HAVE_SCALABLE && (HWY_MAX_BYTES == 32 || HWY_MAX_BYTES == 64)
-    // (Its 4 columns must not run past the row: then stores of other
-    // pixels' own values could land after their rows' own.)
-    if (t.i1 - t.i0 < 4 && t.j1 - t.j0 >= kNarrowRows - 1 && t.i0 + 3 < fb.width) {
-        j0 = draw_narrow(t, fb);
-        if (j0 > t.j1) return;
-    }
-#endif
-    // (Made here, after the narrow part, so that it stays in registers.)
-    const SpanConstants c(t);
-    std::int64_t at_j0[3];
-    for (int k = 0; k < 3; ++k) at_j0[k] = f[k] + t.step_y[k] * (j0 - t.j0);
-    draw_box<false, 3, false>(t, c, t.i0, t.i0, t.i1, j0, t.j1, at_j0, kAll, fb);
-}
-
-std::int64_t floor_div(std::int64_t a, std::int64_t b) {  // b > 0
-    return a >= 0 ? a / b : -((-a + b - 1) / b);
-}
-
-// The columns of the triangle's box where it may cover a pixel centre in
-// some row y0..y1: each edge is a half-plane in x on each row, and being
-// linear in y it is widest in the row where its function is largest, y0 or
-// y1. False when there are none.
-bool columns_in_rows(const TriangleSetup& t, int y0, int y1, int& first, int& last) {
-    first = t.i0;
-    last = t.i1;
-    for (int k = 0; k < 3; ++k) {
-        const std::int64_t sx = t.step_x[k];
-        // F(x, y) = g + sx (x - i0) >= 0 with g = F(i0, y), at its widest.
-        const std::int64_t g = t.f[k] + t.step_y[k] * ((t.step_y[k] > 0 ? y1 : y0) - t.j0);
-        if (sx > 0) {
-            first = static_cast<int>(std::max<std::int64_t>(
-                first, t.i0 + floor_div(-g + sx - 1, sx)));  // i0 + ceil(-g / sx)
-        } else if (sx < 0) {
-            last = static_cast<int>(std::min<std::int64_t>(last, t.i0 + floor_div(g, -sx)));
-        } else if (g < 0) {
-            return false;
-        }
-    }
-    return first <= last;
-}
-
-// The least reversed depth in block (bx, by) (its part inside the viewport)
-// as it stands, or -1 while a pixel of it is empty: a lower bound for
-// Framebuffer::coarse. Rows skip_y0..skip_y1 (whose least is known; -1 for
-// none) are left out. Rows are read as whole vectors (the buffer's padding
-// allows it) and the lanes past the right edge are ignored.
-float block_min_depth(const Framebuffer& fb, int bx, int by, int skip_y0, int skip_y1) {
-    const DI di;
-    constexpr int kB = Framebuffer::kBlock;
-    const int lanes = static_cast<int>(hn::Lanes(di));
-    const VI none = hn::Set(di, std::numeric_limits<std::int32_t>::max());
-    VI low = none;
-    const int x1 = std::min(fb.width, bx * kB + kB);
-    const int y1 = std::min(fb.height, by * kB + kB);
-    for (int y = by * kB; y < y1; ++y) {
-        if (y == skip_y0) {
-            y = skip_y1;
-            continue;
-        }
-        const std::int32_t* row = fb.depth_bits.data() + std::size_t(y) * std::size_t(fb.width);
-        for (int x = bx * kB; x < x1; x += lanes) {
-            const auto inside = hn::FirstN(di, std::size_t(x1 - x));
-            low = hn::Min(low, hn::IfThenElse(inside, hn::LoadU(di, row + x), none));
-        }
-    }
-    const std::int32_t bits = hn::GetLane(hn::MinOfLanes(di, low));
-    return bits >= 0 ? std::bit_cast<float>(bits) : -1.0f;
-}
-
-// A large triangle: block by block, each row of blocks only where the edges
-// allow. Blocks already nearer everywhere than the triangle can be
-// (Framebuffer::coarse) are skipped first, then those it misses, on their
-// corners' edge functions (linear, so extreme at corners). In the others
-// only the edges that cross the block are tested, and those are small there
-// (32 bits, whatever the triangle's size), and the depth clamp is left out
-// where the block's plane values need none; the least depth the pixel loop
-// gathers then raises the block's coarse depth, reading only the pixels it
-// did not hold. None of it changes a pixel's result.
-void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats) {
-    const SpanConstants c(t);
-    constexpr int kB = Framebuffer::kBlock;
-    // Bounds on the float depth of any pixel of the box: the plane's value
-    // at the corners, widened by more than the rounding of plane_depth.
-    const float margin = (std::abs(t.d_origin) + std::abs(t.d_dx) * float(t.i1 - t.i0) +
-                          std::abs(t.d_dy) * float(t.j1 - t.j0)) *
-                             0x1p-20f +
-                         std::numeric_limits<float>::min();
-    for (int by = t.j0 / kB; by <= t.j1 / kB; ++by) {
-        const int y0 = std::max(by * kB, t.j0), y1 = std::min(by * kB + kB - 1, t.j1);
-        int first_x, last_x;
-        if (!columns_in_rows(t, y0, y1, first_x, last_x)) continue;
-        // The edges at the first block's first column and row, stepped a
-        // block at a time, and how far they fall and rise down the row.
-        const int first_bx = first_x / kB;
-        std::int64_t at_xa[3], fall[3], rise[3];
-        for (int k = 0; k < 3; ++k) {
-            at_xa[k] = t.f[k] + t.step_y[k] * (y0 - t.j0) + t.step_x[k] * (first_bx * kB - t.i0);
-            const std::int64_t tall = t.step_y[k] * (y1 - y0);
-            fall[k] = std::min<std::int64_t>(tall, 0);
-            rise[k] = std::max<std::int64_t>(tall, 0);
-        }
-        // Depth first, which is cheaper than the edges: the pixels' plane
-        // values, each rounded the same way, are monotone along each axis,
-        // so over a block they are largest at the corner the steps point to
-        // and least at the opposite one. Their row parts are this row's.
-        const int high_y = t.d_dy > 0.0f ? y1 : y0;
-        const float dy_hi = t.d_dy * float(high_y - t.j0);
-        const float dy_lo = t.d_dy * float(y0 + y1 - high_y - t.j0);
-        const auto next_block = [&] {
-            for (int k = 0; k < 3; ++k) at_xa[k] += t.step_x[k] * kB;
-        };
-        for (int bx = first_bx; bx <= last_x / kB; ++bx, next_block()) {
-            const int xa = bx * kB;
-            const int x0 = std::max(xa, t.i0), x1 = std::min(xa + kB - 1, t.i1);
-            const int high_x = t.d_dx > 0.0f ? x1 : x0;
-            // plane_depth's operations, in its order.
-            const float d_hi = (t.d_origin + t.d_dx * float(high_x - t.i0)) + dy_hi;
-            const float d_lo = (t.d_origin + t.d_dx * float(x0 + x1 - high_x - t.i0)) + dy_lo;
-            // Pixels are the plane kept to [d_min, d_max] (for a clipped
-            // piece that range is the whole polygon's, which its plane need
-            // not meet), and clamping is monotone: so are the bounds (d_max
-            // and d_min should the plane give NaN).
-            const float high = d_hi + margin, low = d_lo - margin;
-            const float upper = high < t.d_max ? std::max(high, t.d_min) : t.d_max;
-            const float lower = low > t.d_min ? std::min(low, t.d_max) : t.d_min;
-            float& coarse = fb.coarse[std::size_t(by) * std::size_t(fb.blocks_x) + std::size_t(bx)];
-            // Behind what the block holds, or (a triangle cut at the near
-            // plane pixel by pixel) wholly nearer than the near plane.
-            if (upper < coarse || lower > 1.0f) {
-                ++stats.hidden_blocks;
-                continue;
-            }
-            // The edges at the block's corners (linear, so extreme there);
-            // the vectors start at its first column xa. Branch-free: which
-            // edges cross a block is hard to predict.
-            bool miss = false;
-            int count = 0, edges[3] = {};
-            for (int k = 0; k < 3; ++k) {
-                const std::int64_t at_x0 = at_xa[k] + t.step_x[k] * (x0 - xa);
-                const std::int64_t wide = t.step_x[k] * (x1 - x0);
-                const std::int64_t lo = at_x0 + std::min<std::int64_t>(wide, 0) + fall[k];
-                const std::int64_t hi = at_x0 + std::max<std::int64_t>(wide, 0) + rise[k];
-                miss |= hi < 0;
-                edges[count] = k;
-                count += lo < 0 ? 1 : 0;
-            }
-            if (miss) continue;
-            // Every pixel's plane value (the extremes d_lo and d_hi, computed
-            // as the pixel loops compute them) within the corners' range and
-            // in (0, 1]: pixel_depth keeps it as it is.
-            const bool plain = d_lo > 0.0f && d_hi <= 1.0f && d_lo >= t.d_min && d_hi <= t.d_max;
-            // An edge crossing the box is within |wide| + |tall| < 2^28 of
-            // zero everywhere in it, and within 15 |step_x| < 2^27 more in
-            // the block's columns to its left: 32 bits hold it.
-            // Each kind inlined here (a call per block, and its set-up, cost
-            // as much as a quarter of the block's rows).
-            std::int32_t least = 0;
-            const auto draw = [&](auto plane_plain) {
-                const auto kind = [&](auto edges_crossing) {
-                    constexpr int kEdges = decltype(edges_crossing)::value;
-                    if (count != kEdges) return false;
-                    least = draw_box<true, kEdges, decltype(plane_plain)::value>(
-                        t, c, xa, x0, x1, y0, y1, at_xa, edges, fb);
-                    return true;
-                };
-                using std::integral_constant;
-                (void)(kind(integral_constant<int, 0>{}) || kind(integral_constant<int, 1>{}) ||
-                       kind(integral_constant<int, 2>{}) || kind(integral_constant<int, 3>{}));
-            };
-            if (plain) {
-                draw(std::true_type{});
-            } else {
-                draw(std::false_type{});
-            }
-            // The vectors held rows y0..y1 of the block, and all its columns
-            // unless some vector of them lay wholly outside the box. Their
-            // least depth, where it is no more than the coarse depth (or
-            // empty), shows that the block's least is too: it stays.
-            // Otherwise the block's other pixels are read.
-            if (least < 0 || !(std::bit_cast<float>(least) > coarse)) continue;
-            const int block_x1 = std::min(fb.width, xa + kB) - 1;
-            const int block_y1 = std::min(fb.height, by * kB + kB) - 1;
-            const int lanes = static_cast<int>(hn::Lanes(DI()));
-            if ((x0 - xa) / lanes == 0 && (x1 - xa) / lanes == (block_x1 - xa) / lanes) {
-                float held = std::bit_cast<float>(least);
-                if (y0 != by * kB || y1 != block_y1) {
-                    held = std::min(held, block_min_depth(fb, bx, by, y0, y1));
-                }
-                coarse = std::max(coarse, held);
-            } else {
-                coarse = std::max(coarse, block_min_depth(fb, bx, by, -1, -1));
-            }
-            fb.coarse_max = std::max(fb.coarse_max, coarse);
-        }
-    }
-}
-
-// Whether every block that pixels i0..i1 x j0..j1 touch is already nearer
-// everywhere than `nearest`, the most a triangle there can reach: then none
-// of its pixels can win.
-bool hidden_by_coarse(const Framebuffer& fb, int i0, int i1, int j0, int j1, float nearest) {
-    if (!(nearest < fb.coarse_max)) return false;  // no block can be nearer
-    constexpr int kB = Framebuffer::kBlock;
-    for (int by = j0 / kB; by <= j1 / kB; ++by) {
-        for (int bx = i0 / kB; bx <= i1 / kB; ++bx) {
-            if (!(nearest <
-                  fb.coarse[std::size_t(by) * std::size_t(fb.blocks_x) + std::size_t(bx)])) {
-                return false;
-            }
-        }
-    }
-    return true;
-}
-
-// Whether every pixel of i0..i1 x j0..j1 already holds a depth nearer than
-// `nearest`: then none can go to a triangle there that reaches no nearer
-// (a tie would go to the smaller id, so it must be strictly nearer). Rows
-// are read as whole vectors (the buffer's padding allows it).
-bool hidden_by_depth(const Framebuffer& fb, int i0, int i1, int j0, int j1, float nearest) {
-    // Beyond the far plane it draws nothing anyway; from 0 up, bits order as
-    // the floats do (empty pixels hold negative bits, which nothing beats).
-    if (!(nearest >= 0.0f)) return false;
-    const DI di;
-    const int lanes = static_cast<int>(hn::Lanes(di));
-    // (-0, whose bits are negative, as the +0 a pixel's depth -0 becomes.)
-    const VI bound = hn::Set(di, std::bit_cast<std::int32_t>(nearest + 0.0f));
-    const VI beyond = hn::Set(di, std::numeric_limits<std::int32_t>::max());
-    for (int j = j0; j <= j1; ++j) {
-        const std::int32_t* row = fb.depth_bits.data() + std::size_t(j) * std::size_t(fb.width);
-        for (int x = i0; x <= i1; x += lanes) {
-            const auto columns = hn::FirstN(di, std::size_t(i1 - x + 1));
-            const VI d = hn::IfThenElse(columns, hn::LoadU(di, row + x), beyond);
-            if (!hn::AllTrue(di, hn::Gt(d, bound))) return false;
-        }
-    }
-    return true;
-}
-
-// The same tests for a triangle before set-up, from the pixel box of its
-// snapped corners and its nearest corner (its pixels keep to the corners'
-// depth range): the coarse blocks, then the pixels of the box themselves
-// when it is no larger than rasterize_rows draws (reading them costs a
-// fraction of drawing them, at every viewport size: at 128^2 and up, where
-// the blocks alone used to decide, it saves 0.1% to 5.6% of the
-// instructions of rooms views).
-bool hidden_before_setup(const Framebuffer& fb, int i0, int i1, int j0, int j1, float nearest) {
-    // The front end passes no empty box on; were one to come, set-up decides.
-    if (i0 > i1 || j0 > j1) return false;
-    if (hidden_by_coarse(fb, i0, i1, j0, j1, nearest)) return true;
-    return (i1 - i0 + 1) * (j1 - j0 + 1) <= kBlockedArea &&
-           hidden_by_depth(fb, i0, i1, j0, j1, nearest);
-}
-
-bool hidden_before_setup(const Framebuffer& fb, const SnappedVertex (&v)[3], float nearest) {
-    const std::int32_t min_x = std::min({v[0].x, v[1].x, v[2].x});
-    const std::int32_t max_x = std::max({v[0].x, v[1].x, v[2].x});
-    const std::int32_t min_y = std::min({v[0].y, v[1].y, v[2].y});
-    const std::int32_t max_y = std::max({v[0].y, v[1].y, v[2].y});
-    return hidden_before_setup(fb, std::max(0, (min_x + kSubpixelScale - 1) >> kSubpixelBits),
-                               std::min(fb.width - 1, max_x >> kSubpixelBits),
-                               std::max(0, (min_y + kSubpixelScale - 1) >> kSubpixelBits),
-                               std::min(fb.height - 1, max_y >> kSubpixelBits), nearest);
-}
-
-// The depth at the centre of the triangle's box, kept to its range: what
-// orders the occluders.
-float centre_depth(const TriangleSetup& t) {
-    const float d = plane_depth(t, (t.i1 - t.i0) / 2, (t.j1 - t.j0) / 2);
-    return d > t.d_min ? (d < t.d_max ? d : t.d_max) : t.d_min;
 }
 
 void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
@@ -1261,139 +197,14 @@ void render_simd(const ItemSet& items, const ViewConstants& vc, Framebuffer& fb,
     // The one-pixel path draws in batch order, so an explicit order (a test
     // of order independence) sends every triangle down the general path.
     front_end(items, vc, scratch, order.empty() ? &fb : nullptr);
-    auto draw = [&](const TriangleSetup& setup) {
-        ++scratch.stats.set_up;
-        if (setup.fits_int32 &&
-            (setup.i1 - setup.i0 + 1) * (setup.j1 - setup.j0 + 1) <= kBlockedArea) {
-            rasterize_rows(setup, fb);
-        } else {
-            rasterize_blocks(setup, fb, scratch.stats);
-        }
-    };
-    // Slot n's snapped corners (fast route).
-    auto snapped_corners = [&](std::size_t n, SnappedVertex(&v)[3]) {
-        for (int c = 0; c < 3; ++c) v[c] = {scratch.x[c][n], scratch.y[c][n], scratch.d[c][n]};
-    };
-    // Sets up fast-route slot n; false when it covers no pixel centre. (The
-    // front end set up a small one: of its corners, only their depths are
-    // read. Another one's are read here unless the caller has them.)
-    auto set_up = [&](std::size_t n, TriangleSetup& setup, const SnappedVertex* corners = nullptr) {
-        const auto id = static_cast<std::int32_t>(items.ids()[std::size_t(scratch.index[n])]);
-        if (scratch.route[n] != kSmall) {
-            SnappedVertex snapped[3];
-            if (corners != nullptr) {
-                std::copy(corners, corners + 3, snapped);
-            } else {
-                snapped_corners(n, snapped);
-            }
-            return setup_triangle(snapped, vc.width, vc.height, id, setup);
-        }
-        setup.i0 = scratch.i0[n];
-        setup.i1 = scratch.i1[n];
-        setup.j0 = scratch.j0[n];
-        setup.j1 = scratch.j1[n];
-        for (int e = 0; e < 3; ++e) {
-            setup.f[e] = scratch.f[e][n];
-            setup.step_x[e] = scratch.step_x[e][n];
-            setup.step_y[e] = scratch.step_y[e][n];
-        }
-        setup.fits_int32 = true;
-        setup.d_origin = scratch.d_origin[n];
-        setup.d_dx = scratch.d_dx[n];
-        setup.d_dy = scratch.d_dy[n];
-        const float d0 = scratch.d[0][n], d1 = scratch.d[1][n], d2 = scratch.d[2][n];
-        setup.d_min = std::min({d0, d1, d2});
-        setup.d_max = std::max({d0, d1, d2});
-        setup.id = id;
-        return true;
-    };
-    // Clips slot n (clip route) and hands each piece to `use`.
-    auto clip = [&](std::size_t n, auto&& use) {
-        const auto k = std::size_t(scratch.index[n]);
-        ClipVertex corners[3];
-        for (int c = 0; c < 3; ++c) {
-            corners[c] =
-                to_clip(vc, items.corner(c, 0)[k], items.corner(c, 1)[k], items.corner(c, 2)[k]);
-        }
-        ++scratch.stats.clipped;
-        clip_and_draw(vc, corners, static_cast<std::int32_t>(items.ids()[k]), use);
-    };
-    // A fast-route triangle: dropped before set-up when the depth already
-    // drawn hides it.
-    auto draw_fast = [&](std::size_t n) {
-        // (The front end found the box of a small one.)
-        const bool small = scratch.route[n] == kSmall;
-        SnappedVertex snapped[3];
-        if (!small) snapped_corners(n, snapped);
-        const bool hidden =
-            small ? hidden_before_setup(fb, scratch.i0[n], scratch.i1[n], scratch.j0[n],
-                                        scratch.j1[n], scratch.nearest[n])
-                  : hidden_before_setup(fb, snapped, scratch.nearest[n]);
-        if (hidden) {
-            ++scratch.stats.hidden;
-            return;
-        }
-        TriangleSetup setup;
-        if (set_up(n, setup, small ? nullptr : snapped)) draw(setup);
-    };
-    const auto live_count = std::size_t(scratch.live_count);
-
-    if (!order.empty()) {  // everything in the order given
-        RC5D_CHECK_EQ(order.size(), items.size());
-        scratch.slot_of.assign(items.size(), -1);
-        for (std::size_t n = 0; n < live_count; ++n) {
-            scratch.slot_of[std::size_t(scratch.index[n])] = static_cast<std::int32_t>(n);
-        }
-        for (const std::uint32_t k : order) {
-            const std::int32_t slot = scratch.slot_of[k];
-            if (slot < 0) continue;
-            if (scratch.route[std::size_t(slot)] == kClipped) {
-                clip(std::size_t(slot), draw);
-            } else {
-                draw_fast(std::size_t(slot));
-            }
-        }
+    if (!order.empty()) {
+        draw_in_order(items, vc, scratch, order, fb);
         return;
     }
-
-    // Large triangles and the pieces of clipped ones are set up first and
-    // drawn nearest first, by their depth at their box's centre (a clipped
-    // piece reaches the near plane, so its nearest corner says little), to
-    // seed the coarse depth; then the rest, in set order.
-    std::vector<TriangleSetup>& prepared = scratch.prepared;
-    std::vector<std::uint64_t>& occluders = scratch.occluders;
-    prepared.clear();
-    occluders.clear();
-    // Sort keys: the depth's bits turned so that nearer sorts first (the
-    // usual order-preserving map of float bits to unsigned ones, inverted),
-    // then the index. Integer keys sort faster than pairs under a predicate.
-    auto keep = [&](const TriangleSetup& setup) {
-        const auto bits = std::bit_cast<std::uint32_t>(centre_depth(setup));
-        const std::uint32_t nearer_first = (bits & 0x80000000u) != 0 ? bits : ~bits & 0x7FFFFFFFu;
-        occluders.push_back(std::uint64_t{nearer_first} << 32 | prepared.size());
-        prepared.push_back(setup);
-    };
-    for (std::size_t n = 0; n < live_count; ++n) {
-        if (scratch.large[n] == 0) continue;
-        if (scratch.route[n] == kClipped) {
-            clip(n, keep);
-        } else {
-            TriangleSetup setup;
-            if (set_up(n, setup)) keep(setup);
-        }
-    }
-    // Distinct keys, so the drawing order does not depend on the sort either.
-    std::sort(occluders.begin(), occluders.end());
-    for (const std::uint64_t key : occluders) {
-        const TriangleSetup& setup = prepared[std::size_t(key & 0xFFFFFFFFu)];
-        if (hidden_by_coarse(fb, setup.i0, setup.i1, setup.j0, setup.j1, setup.d_max)) {
-            ++scratch.stats.hidden;
-        } else {
-            draw(setup);
-        }
-    }
-    for (std::size_t n = 0; n < live_count; ++n) {
-        if (scratch.large[n] == 0) draw_fast(n);
+    // Occluders first, then the rest, in set order.
+    draw_occluders(items, vc, scratch, fb);
+    for (std::size_t n = 0; n < scratch.live_count; ++n) {
+        if (scratch.large[n] == 0) draw_fast_slot(items, vc, scratch, n, fb);
     }
 }
 
@@ -1411,8 +222,8 @@ void resolve_simd(Framebuffer& fb, ItemBuffer& out) {
         for (std::size_t p = 0; p < pixels; p += lanes) {
             const VI ids = hn::LoadU(di, fb.id_data() + p);
             const VF d = hn::BitCast(df, hn::LoadU(di, fb.depth_bits.data() + p));
-            const auto is_empty = hn::RebindMask(df, hn::Eq(ids, empty));
-            hn::StoreU(hn::IfThenElse(is_empty, one, hn::Sub(one, d)), df, out.depth.data() + p);
+            const auto is_empty = hn::RebindMask(df, ids == empty);
+            hn::StoreU(hn::IfThenElse(is_empty, one, one - d), df, out.depth.data() + p);
         }
         out.depth.resize(pixels);
     } else {
