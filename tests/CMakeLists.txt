@@ -46,6 +46,7 @@ rc5d_add_test_binary(tracer_tests LABEL unit TIMEOUT 180 SOURCES
     tracer/bvh_test.cpp
     tracer/exact_reference_test.cpp
     tracer/ray_sets_test.cpp
+    tracer/simd4_test.cpp
     tracer/watertight_test.cpp)
 target_link_libraries(tracer_tests PRIVATE rc5d_tracer PkgConfig::XXHASH)
 

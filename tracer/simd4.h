@@ -1,8 +1,13 @@
 // Four-lane float vectors for the BVH's box tests: SSE2 (the x86-64
 // baseline, no dispatch needed) where available, plain arrays elsewhere.
-// Both paths compute each lane exactly as the scalar expression would
-// (IEEE single precision, no fused operations; min/max return the second
-// operand when either is NaN, as minps/maxps do).
+// Both compute each lane exactly as the scalar expression would (IEEE
+// single precision, no fused operations; min/max return the second operand
+// when either is NaN or both are zeros, as minps/maxps do). Both are always
+// compiled, in namespaces of their own, so that tests/tracer/simd4_test.cpp
+// holds the portable one against SSE2 lane by lane on every machine that
+// has SSE2; `vfloat4` names the one the BVH uses. (Highway is not used
+// here: its static baseline target on x86-64 is scalar, and the BVH needs no
+// run-time dispatch for 4 lanes that SSE2 always has.)
 #pragma once
 
 #include <cstdint>
@@ -17,6 +22,8 @@
 namespace rc5d::tracer::simd {
 
 #if RC5D_SIMD4_SSE2
+
+namespace sse2 {
 
 struct vfloat4 {
     __m128 v;
@@ -34,7 +41,11 @@ struct vfloat4 {
     void store(float* p) const { _mm_storeu_ps(p, v); }
 };
 
-#else
+}  // namespace sse2
+
+#endif
+
+namespace portable {
 
 struct vfloat4 {
     float v[4];
@@ -69,6 +80,12 @@ struct vfloat4 {
     }
 };
 
+}  // namespace portable
+
+#if RC5D_SIMD4_SSE2
+using sse2::vfloat4;
+#else
+using portable::vfloat4;
 #endif
 
 }  // namespace rc5d::tracer::simd
