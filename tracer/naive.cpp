@@ -1,12 +1,17 @@
 #include "tracer/naive.h"
 
+#include <ranges>
+
 #include "tracer/nearest_hit.h"
 #include "tracer/watertight.h"
 
 namespace rc5d::tracer {
 
-Hit nearest_hit(const scene::Scene& scene, std::span<const std::uint32_t> ids, const Ray& ray,
-                RayStats* stats) {
+namespace {
+
+// The nearest hit among `ids` (any range of triangle ids).
+template <typename Ids>
+Hit nearest_among(const scene::Scene& scene, const Ids& ids, const Ray& ray, RayStats* stats) {
     const WatertightRay wray(ray);
     Hit best;
     float tmax = ray.tmax;
@@ -21,19 +26,16 @@ Hit nearest_hit(const scene::Scene& scene, std::span<const std::uint32_t> ids, c
     return best;
 }
 
+}  // namespace
+
+Hit nearest_hit(const scene::Scene& scene, std::span<const std::uint32_t> ids, const Ray& ray,
+                RayStats* stats) {
+    return nearest_among(scene, ids, ray, stats);
+}
+
 Hit naive_closest_hit(const scene::Scene& scene, const Ray& ray, RayStats* stats) {
-    const WatertightRay wray(ray);
-    Hit best;
-    float tmax = ray.tmax;
-    std::uint64_t tests = 0;
-    for (std::uint32_t id = 0; id < scene.triangle_count(); ++id) {
-        if (scene.is_degenerate(id)) continue;
-        ++tests;
-        const auto v = scene.vertices(id);
-        nearest_hit_step(wray, v[0], v[1], v[2], id, best, tmax);
-    }
-    if (stats != nullptr) stats->triangle_tests += tests;
-    return best;
+    return nearest_among(scene, std::views::iota(std::uint32_t{0}, scene.triangle_count()), ray,
+                         stats);
 }
 
 bool naive_any_hit(const scene::Scene& scene, const Ray& ray, RayStats* stats) {
