@@ -15,8 +15,9 @@ add_library(rc5d_raster
     soft_renderer.cpp
     view.cpp)
 target_link_libraries(rc5d_raster PUBLIC rc5d_scene PRIVATE hwy::hwy)
-# Every instruction set Highway can target here, the scalar emulation
-# (EMU128) included, so that tests can hold each against the others. Not the
+# Every instruction set Highway can target here, and a portable one
+# (Highway 1.0.3 builds HWY_SCALAR beside the x86 targets, not EMU128), so
+# that tests can hold each against the others. Not the
 # scalable ones (SVE, RVV): the kernels keep vectors in arrays and structs,
 # which sizeless types do not allow. The per-target parts in
 # detail/*-inl.h (front end, rasteriser) are compiled through it.
