@@ -1,0 +1,296 @@
+#include "visibility/sample.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <utility>
+
+#include "common/check.h"
+
+namespace rc5d::visibility {
+
+namespace {
+
+// Relative margin of the far planes and the near plane's share of the root
+// box: 2^-20, far above double rounding and far below any sampled detail.
+constexpr double kPlaneMargin = 0x1p-20;
+
+bool is_power_of_two(int n) { return n > 0 && std::has_single_bit(unsigned(n)); }
+
+std::vector<double> tile_bounds(double lo, double hi, int tiles) {
+    std::vector<double> bounds(std::size_t(tiles) + 1);
+    for (int k = 0; k <= tiles; ++k) bounds[std::size_t(k)] = tile_bound(lo, hi, k, tiles);
+    return bounds;
+}
+
+// The index of `x` among `bounds`, compared exactly.
+std::optional<int> bound_index(std::span<const double> bounds, double x) {
+    const auto it = std::find(bounds.begin(), bounds.end(), x);
+    if (it == bounds.end()) return std::nullopt;
+    return int(it - bounds.begin());
+}
+
+void check_tiling(int pixels, int tiles) {
+    RC5D_CHECK(pixels >= 1 && pixels <= raster::kMaxViewportSize);
+    RC5D_CHECK(is_power_of_two(tiles));
+    RC5D_CHECK_EQ(pixels % tiles, 0);
+}
+
+void count(RestrictionStats* stats, bool kept) {
+    if (stats == nullptr) return;
+    ++(kept ? stats->kept : stats->refused);
+}
+
+}  // namespace
+
+// Tiles ---------------------------------------------------------------------------
+
+double tile_bound(double lo, double hi, int k, int tiles) {
+    RC5D_CHECK(is_power_of_two(tiles) && k >= 0 && k <= tiles);
+    // Descend the midpoint tree to the interval whose lower end is bound k.
+    while (k != 0 && k != tiles) {
+        const double mid = lo * 0.5 + hi * 0.5;  // Cell5D::split's midpoint
+        const int half = tiles / 2;
+        if (k < half) {
+            hi = mid;
+        } else {
+            lo = mid;
+            k -= half;
+        }
+        tiles = half;
+    }
+    return k == 0 ? lo : hi;
+}
+
+TileGrid::TileGrid(const raster::ItemBuffer& buffer, int tiles_x, int tiles_y,
+                   std::vector<double> u_bounds, std::vector<double> v_bounds)
+    : u_bounds_(std::move(u_bounds)), v_bounds_(std::move(v_bounds)) {
+    check_tiling(buffer.width, tiles_x);
+    check_tiling(buffer.height, tiles_y);
+    RC5D_CHECK_EQ(u_bounds_.size(), std::size_t(tiles_x) + 1);
+    RC5D_CHECK_EQ(v_bounds_.size(), std::size_t(tiles_y) + 1);
+    window_ = {0, 0, tiles_x, tiles_y, tiles_x, tiles_y};
+    tile_width_ = buffer.width / tiles_x;
+    tile_height_ = buffer.height / tiles_y;
+    offsets_.reserve(std::size_t(tiles_x) * std::size_t(tiles_y) + 1);
+    offsets_.push_back(0);
+    // Per tile: (id, row-major index in the tile) sorted, so that each id's
+    // run starts with its witness.
+    std::vector<std::uint64_t> keys;
+    keys.reserve(std::size_t(tile_width_) * std::size_t(tile_height_));
+    for (int ty = 0; ty < tiles_y; ++ty) {
+        for (int tx = 0; tx < tiles_x; ++tx) {
+            keys.clear();
+            for (int y = 0; y < tile_height_; ++y) {
+                for (int x = 0; x < tile_width_; ++x) {
+                    const std::uint32_t id =
+                        buffer.id_at(tx * tile_width_ + x, ty * tile_height_ + y);
+                    if (id == kNoItem) continue;
+                    keys.push_back(std::uint64_t(id) << 32 | std::uint64_t(y * tile_width_ + x));
+                }
+            }
+            std::sort(keys.begin(), keys.end());
+            for (std::size_t k = 0; k < keys.size();) {
+                const std::uint32_t id = std::uint32_t(keys[k] >> 32);
+                const int first = int(keys[k] & 0xFFFFFFFFu);
+                std::size_t end = k + 1;
+                while (end < keys.size() && std::uint32_t(keys[end] >> 32) == id) ++end;
+                entries_.push_back({id, std::uint32_t(end - k),
+                                    tx * tile_width_ + first % tile_width_,
+                                    ty * tile_height_ + first / tile_width_});
+                k = end;
+            }
+            offsets_.push_back(std::uint32_t(entries_.size()));
+        }
+    }
+}
+
+std::span<const SampleEntry> TileGrid::tile(int tx, int ty) const {
+    RC5D_CHECK(tx >= 0 && tx < window_.columns && ty >= 0 && ty < window_.rows);
+    const std::size_t t = std::size_t(ty) * std::size_t(window_.columns) + std::size_t(tx);
+    return std::span(entries_).subspan(offsets_[t], offsets_[t + 1] - offsets_[t]);
+}
+
+std::vector<raster::ItemCount> TileGrid::items() const {
+    std::vector<raster::ItemCount> all;
+    all.reserve(entries_.size());
+    for (const SampleEntry& e : entries_) all.push_back({e.id, e.pixels});
+    std::sort(all.begin(), all.end(),
+              [](const raster::ItemCount& a, const raster::ItemCount& b) { return a.id < b.id; });
+    std::vector<raster::ItemCount> merged;
+    for (const raster::ItemCount& c : all) {
+        if (!merged.empty() && merged.back().id == c.id) {
+            merged.back().pixels += c.pixels;
+        } else {
+            merged.push_back(c);
+        }
+    }
+    return merged;
+}
+
+std::optional<TileGrid> TileGrid::restricted(double u0, double u1, double v0, double v1) const {
+    const auto i0 = bound_index(u_bounds_, u0), i1 = bound_index(u_bounds_, u1);
+    const auto j0 = bound_index(v_bounds_, v0), j1 = bound_index(v_bounds_, v1);
+    if (!i0 || !i1 || !j0 || !j1 || *i0 >= *i1 || *j0 >= *j1) return std::nullopt;
+    TileGrid out;
+    out.window_ = window_;
+    out.window_.x0 += *i0;
+    out.window_.y0 += *j0;
+    out.window_.columns = *i1 - *i0;
+    out.window_.rows = *j1 - *j0;
+    out.tile_width_ = tile_width_;
+    out.tile_height_ = tile_height_;
+    out.u_bounds_.assign(u_bounds_.begin() + *i0, u_bounds_.begin() + *i1 + 1);
+    out.v_bounds_.assign(v_bounds_.begin() + *j0, v_bounds_.begin() + *j1 + 1);
+    // Witnesses move with the window's corner.
+    const int di = *i0 * tile_width_, dj = *j0 * tile_height_;
+    out.offsets_.push_back(0);
+    for (int ty = *j0; ty < *j1; ++ty) {
+        for (int tx = *i0; tx < *i1; ++tx) {
+            for (SampleEntry e : tile(tx, ty)) {
+                e.i -= di;
+                e.j -= dj;
+                out.entries_.push_back(e);
+            }
+            out.offsets_.push_back(std::uint32_t(out.entries_.size()));
+        }
+    }
+    return out;
+}
+
+std::size_t TileGrid::bytes() const {
+    return offsets_.capacity() * sizeof(std::uint32_t) + entries_.capacity() * sizeof(SampleEntry) +
+           (u_bounds_.capacity() + v_bounds_.capacity()) * sizeof(double);
+}
+
+// Planes ----------------------------------------------------------------------------
+
+double point_sample_near(const glm::dvec3& root_lo, const glm::dvec3& root_hi) {
+    const glm::dvec3 e = root_hi - root_lo;
+    const double largest = std::max({e.x, e.y, e.z});
+    RC5D_CHECK(largest > 0.0 && std::isfinite(largest));
+    return kPlaneMargin * largest;
+}
+
+double point_sample_far(const glm::dvec3& root_lo, const glm::dvec3& root_hi, DirectionFace face) {
+    const int a = face.axis();
+    const double extent = root_hi[a] - root_lo[a];
+    return (extent + point_sample_near(root_lo, root_hi)) * (1.0 + kPlaneMargin);
+}
+
+double area_sample_far(const glm::dvec3& root_lo, const glm::dvec3& root_hi, const glm::dvec3& d) {
+    double far = INFINITY;
+    for (int k = 0; k < 3; ++k) {
+        if (d[k] == 0.0) continue;
+        far = std::min(far, (root_hi[k] - root_lo[k]) / std::abs(d[k]));
+    }
+    RC5D_CHECK(std::isfinite(far));
+    // (The near plane's share keeps far > 0 for a root box flat along d.)
+    return (far + point_sample_near(root_lo, root_hi)) * (1.0 + kPlaneMargin);
+}
+
+// Point-samples -----------------------------------------------------------------------
+
+PointSample PointSample::render(raster::Renderer& renderer, const raster::ItemSet& items,
+                                const PointSampleSpec& spec, raster::ItemBuffer& scratch) {
+    check_tiling(spec.width, spec.tiles_u);
+    check_tiling(spec.height, spec.tiles_v);
+    PointSample s;
+    s.view_.origin = spec.origin;
+    s.view_.face = spec.face;
+    s.view_.u0 = spec.u0;
+    s.view_.u1 = spec.u1;
+    s.view_.v0 = spec.v0;
+    s.view_.v1 = spec.v1;
+    // 3.3.1: the centre of projection on the surface, the front clipping
+    // plane very near to it.
+    s.view_.near = point_sample_near(spec.root_lo, spec.root_hi);
+    s.view_.far = point_sample_far(spec.root_lo, spec.root_hi, spec.face);
+    s.render_width_ = spec.width;
+    s.render_height_ = spec.height;
+    renderer.render(items, s.view_.view(spec.width, spec.height), scratch);
+    // Columns run along u, rows along v (row 0 at v0): PointSampleView.
+    s.grid_ =
+        TileGrid(scratch, spec.tiles_u, spec.tiles_v, tile_bounds(spec.u0, spec.u1, spec.tiles_u),
+                 tile_bounds(spec.v0, spec.v1, spec.tiles_v));
+    return s;
+}
+
+Ray PointSample::pixel_ray(int i, int j) const {
+    const TileWindow& w = grid_.window();
+    return view_.pixel_ray(i + w.x0 * grid_.tile_width(), j + w.y0 * grid_.tile_height(),
+                           render_width_, render_height_);
+}
+
+std::optional<PointSample> PointSample::restricted(double u0, double u1, double v0, double v1,
+                                                   RestrictionStats* stats) const {
+    std::optional<TileGrid> grid = grid_.restricted(u0, u1, v0, v1);
+    count(stats, grid.has_value());
+    if (!grid) return std::nullopt;
+    PointSample s;
+    s.view_ = view_;
+    s.render_width_ = render_width_;
+    s.render_height_ = render_height_;
+    s.grid_ = std::move(*grid);
+    return s;
+}
+
+// Area-samples ------------------------------------------------------------------------
+
+AreaSample AreaSample::render(raster::Renderer& renderer, const raster::ItemSet& items,
+                              const AreaSampleSpec& spec, raster::ItemBuffer& scratch) {
+    check_tiling(spec.width, spec.tiles_x);
+    check_tiling(spec.height, spec.tiles_y);
+    const int n = spec.side.axis, p = (n + 1) % 3, q = (n + 2) % 3;
+    const glm::dvec3 d = spec.face.direction(spec.u, spec.v);
+    // DESIGN.md: directions parallel to a side are never sampled on it.
+    RC5D_CHECK(d[n] != 0.0);
+    RC5D_CHECK((d[n] > 0.0) == spec.side.high);
+    AreaSample s;
+    s.view_.box_lo = spec.box_lo;
+    s.view_.box_hi = spec.box_hi;
+    s.view_.normal_axis = n;
+    s.view_.high_side = spec.side.high;
+    s.view_.face = spec.face;
+    s.view_.u = spec.u;
+    s.view_.v = spec.v;
+    // 3.3.2: the side itself is the front clipping plane.
+    s.view_.far = area_sample_far(spec.root_lo, spec.root_hi, d);
+    s.render_width_ = spec.width;
+    s.render_height_ = spec.height;
+    renderer.render(items, s.view_.view(spec.width, spec.height), scratch);
+    s.grid_ = TileGrid(scratch, spec.tiles_x, spec.tiles_y,
+                       tile_bounds(spec.box_lo[p], spec.box_hi[p], spec.tiles_x),
+                       tile_bounds(spec.box_lo[q], spec.box_hi[q], spec.tiles_y));
+    return s;
+}
+
+Ray AreaSample::pixel_ray(int i, int j) const {
+    const TileWindow& w = grid_.window();
+    return view_.pixel_ray(i + w.x0 * grid_.tile_width(), j + w.y0 * grid_.tile_height(),
+                           render_width_, render_height_);
+}
+
+double AreaSample::weight_per_pixel() const {
+    const glm::dvec3 d = view_.face.direction(view_.u, view_.v);
+    return std::abs(d[view_.normal_axis]) / std::abs(d[view_.face.axis()]);
+}
+
+std::optional<AreaSample> AreaSample::restricted(const glm::dvec3& box_lo, const glm::dvec3& box_hi,
+                                                 RestrictionStats* stats) const {
+    const int n = view_.normal_axis, p = (n + 1) % 3, q = (n + 2) % 3;
+    const double plane = view_.high_side ? view_.box_hi[n] : view_.box_lo[n];
+    const double child_plane = view_.high_side ? box_hi[n] : box_lo[n];
+    std::optional<TileGrid> grid;
+    if (child_plane == plane) grid = grid_.restricted(box_lo[p], box_hi[p], box_lo[q], box_hi[q]);
+    count(stats, grid.has_value());
+    if (!grid) return std::nullopt;
+    AreaSample s;
+    s.view_ = view_;
+    s.render_width_ = render_width_;
+    s.render_height_ = render_height_;
+    s.grid_ = std::move(*grid);
+    return s;
+}
+
+}  // namespace rc5d::visibility
