@@ -9,8 +9,11 @@
 
 #include <gtest/gtest.h>
 
+#include <glm/geometric.hpp>
+
 #include <algorithm>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -176,22 +179,121 @@ TEST(SamplePlanes, DependOnTheRootBoxOnlyAndCoverIt) {
 
 // Witnesses against ray casting ---------------------------------------------------------
 
+// Explaining a pixel on which a sample and ray casting (or two renders)
+// disagree, in the sample's own terms: its centre lies within 1/128 pixel of
+// an edge of either triangle (pixel_check.h), or the two triangles' planes
+// meet the pixel's line at the same distance up to the float rounding of the
+// vertex transform and the tilt of either plane over 1/128 pixel (a tie:
+// coplanar overlapping triangles, which the z-buffer's smaller-id rule and
+// the ray's float t break differently), or one of them meets it that close
+// to the near or far plane (clipping decides), or runs along it (edge-on).
+// Distances are measured along the line, not in window depth: a
+// point-sample's near plane is so close that its window depth puts the
+// whole scene within 1e-5 of 1, where pixel_check.h's depth tolerance would
+// explain anything.
+struct PixelLine {
+    glm::dvec3 o, d;
+};
+
+// The line of sight through window position (x, y) (pixel centres at +0.5),
+// as the views define their pixels' rays, in double.
+PixelLine pixel_line(const raster::PointSampleView& v, int w, int h, double x, double y) {
+    return {v.origin, v.face.direction(v.u0 + x * (v.u1 - v.u0) / w, v.v0 + y * (v.v1 - v.v0) / h)};
+}
+PixelLine pixel_line(const raster::AreaSampleView& v, int w, int h, double x, double y) {
+    const int n = v.normal_axis, p = (n + 1) % 3, q = (n + 2) % 3;
+    glm::dvec3 o(0.0);
+    o[n] = v.high_side ? v.box_hi[n] : v.box_lo[n];
+    o[p] = v.box_lo[p] + x / w * (v.box_hi[p] - v.box_lo[p]);
+    o[q] = v.box_lo[q] + y / h * (v.box_hi[q] - v.box_lo[q]);
+    return {o, v.face.direction(v.u, v.v)};
+}
+double near_of(const raster::PointSampleView& v) { return v.near; }
+double near_of(const raster::AreaSampleView&) { return 0.0; }
+
+class SampleCheck {
+public:
+    template <typename SampleView>
+    SampleCheck(const scene::Scene& s, const SampleView& view, int width, int height)
+        : scene_(s),
+          pixels_(s, view.view(width, height)),
+          line_([view, width, height](double x, double y) {
+              return pixel_line(view, width, height, x, y);
+          }),
+          near_(near_of(view)),
+          far_(view.far) {
+        const glm::dvec3 lo(s.bounds().lo), hi(s.bounds().hi);
+        magnitude_ = std::max({glm::length(lo), glm::length(hi), glm::length(line_(0, 0).o)});
+    }
+
+    bool explained(std::uint32_t a, std::uint32_t b, int i, int j, std::string* why) const {
+        const auto say = [&](const char* reason) {
+            *why = reason;
+            return true;
+        };
+        if (a != kNoItem && pixels_.near_edge(a, i, j)) return say("edge");
+        if (b != kNoItem && pixels_.near_edge(b, i, j)) return say("edge");
+        const double x = i + 0.5, y = j + 0.5;
+        const auto slack = [&](std::uint32_t id, double t) {
+            // Float transform of corners and origin, and the plane's tilt.
+            double s = 0x1p-20 * (magnitude_ + std::abs(t));
+            const double h = rc5d::testing::kEdgeTolerancePixels;
+            for (const auto& [dx, dy] : {std::pair{h, 0.0}, {-h, 0.0}, {0.0, h}, {0.0, -h}}) {
+                s = std::max(s, 0x1p-20 * (magnitude_ + std::abs(t)) +
+                                    std::abs(plane_t(id, x + dx, y + dy) - t));
+            }
+            return s;
+        };
+        for (const std::uint32_t id : {a, b}) {
+            if (id == kNoItem) continue;
+            const double t = plane_t(id, x, y);
+            if (!std::isfinite(t)) return say("edge-on");
+            const double tolerance = slack(id, t);
+            if (std::abs(t - near_) <= tolerance || std::abs(t - far_) <= tolerance) {
+                return say("near or far plane");
+            }
+        }
+        if (a == kNoItem || b == kNoItem) return false;
+        const double ta = plane_t(a, x, y), tb = plane_t(b, x, y);
+        if (std::abs(ta - tb) <= slack(a, ta) + slack(b, tb)) return say("tie");
+        return false;
+    }
+
+private:
+    // Where the line through (x, y) meets the plane of triangle `id`
+    // (infinite when it runs along it).
+    [[nodiscard]] double plane_t(std::uint32_t id, double x, double y) const {
+        const PixelLine line = line_(x, y);
+        const auto v = scene_.vertices(id);
+        const glm::dvec3 p0(v[0]);
+        const glm::dvec3 n = glm::cross(glm::dvec3(v[1]) - p0, glm::dvec3(v[2]) - p0);
+        const double along = glm::dot(n, line.d);
+        if (std::abs(along) <= 1e-9 * glm::length(n) * glm::length(line.d)) return INFINITY;
+        return glm::dot(n, p0 - line.o) / along;
+    }
+
+    const scene::Scene& scene_;
+    rc5d::testing::PixelCheck pixels_;
+    std::function<PixelLine(double, double)> line_;
+    double near_, far_, magnitude_ = 0.0;
+};
+
 // How many answers agreed with the exact nearest hit, and how the others
 // are explained (pixel_check.h).
 struct Tally {
-    std::size_t checked = 0, agree = 0, edge = 0, depth = 0, unexplained = 0;
+    std::size_t checked = 0, agree = 0, edge = 0, tie = 0, other = 0, unexplained = 0;
 
     // Counts pixel (i, j) of the render, where the sample shows `id` and the
     // exact nearest hit of its ray is `truth`.
-    void add(const rc5d::testing::PixelCheck& check, std::uint32_t id, std::uint32_t truth, int i,
-             int j, const std::string& what) {
+    void add(const SampleCheck& check, std::uint32_t id, std::uint32_t truth, int i, int j,
+             const std::string& what) {
         ++checked;
         if (id == truth) {
             ++agree;
             return;
         }
         if (std::string why; check.explained(id, truth, i, j, &why)) {
-            ++(why == "edge" ? edge : depth);
+            ++(why == "edge" ? edge : why == "tie" ? tie : other);
             return;
         }
         if (unexplained++ < 3) {
@@ -204,9 +306,9 @@ struct Tally {
     }
     void print(const char* what) const {
         std::printf(
-            "%s: %zu checked, agree %.5f, explained by edge %zu, by depth or tie %zu, "
-            "unexplained %zu\n",
-            what, checked, agreement(), edge, depth, unexplained);
+            "%s: %zu checked, agree %.5f, explained by edge %zu, by tie %zu, by near/far "
+            "plane or edge-on %zu, unexplained %zu\n",
+            what, checked, agreement(), edge, tie, other, unexplained);
     }
 };
 
@@ -216,7 +318,7 @@ template <typename Sample>
 void check_against_rays(const scene::Scene& s, const tracer::Bvh& bvh, const Sample& sample,
                         const ItemBuffer& buffer, Tally& witnesses, Tally& pixels,
                         const std::string& what) {
-    const rc5d::testing::PixelCheck check(s, sample.view().view(buffer.width, buffer.height));
+    const SampleCheck check(s, sample.view(), buffer.width, buffer.height);
     const TileGrid& grid = sample.grid();
     for (int ty = 0; ty < grid.window().rows; ++ty) {
         for (int tx = 0; tx < grid.window().columns; ++tx) {
@@ -306,7 +408,7 @@ TEST(PointSample, WitnessesOfASubsetRenderHitTheirItemsAmongTheSubset) {
         const ItemSet items(s, ids);
         const PointSampleSpec spec = random_point_spec(root, rng, int(rng.below(8)));
         const PointSample sample = PointSample::render(renderer, items, spec, scratch);
-        const rc5d::testing::PixelCheck check(s, sample.view().view(spec.width, spec.height));
+        const SampleCheck check(s, sample.view(), spec.width, spec.height);
         for (int ty = 0; ty < spec.tiles_v; ++ty) {
             for (int tx = 0; tx < spec.tiles_u; ++tx) {
                 for (const SampleEntry& e : sample.grid().tile(tx, ty)) {
@@ -316,7 +418,8 @@ TEST(PointSample, WitnessesOfASubsetRenderHitTheirItemsAmongTheSubset) {
                     if (truth == e.id) {
                         ++agree;
                     } else {
-                        EXPECT_TRUE(check.explained(e.id, truth, e.i, e.j))
+                        std::string why;
+                        EXPECT_TRUE(check.explained(e.id, truth, e.i, e.j, &why))
                             << "witness " << e.i << "," << e.j << " of " << e.id << " hits "
                             << truth;
                     }
@@ -481,10 +584,9 @@ struct RestrictionTally {
 
 // `got` is a window of the fresh render `parent_buffer`; `fresh` is the fresh
 // render of the window's range into `fresh_buffer` through `fresh_view`.
-void compare_restricted(const scene::Scene& s, const TileGrid& got, const TileGrid& fresh,
-                        const ItemBuffer& parent_buffer, const ItemBuffer& fresh_buffer,
-                        const raster::View& fresh_view, RestrictionTally& tally,
-                        const std::string& what) {
+void compare_restricted(const TileGrid& got, const TileGrid& fresh, const ItemBuffer& parent_buffer,
+                        const ItemBuffer& fresh_buffer, const SampleCheck& check,
+                        RestrictionTally& tally, const std::string& what) {
     ++tally.samples;
     ASSERT_EQ(got.window().columns, fresh.window().columns) << what;
     ASSERT_EQ(got.window().rows, fresh.window().rows) << what;
@@ -493,7 +595,6 @@ void compare_restricted(const scene::Scene& s, const TileGrid& got, const TileGr
     // The tile bounds line up bit for bit (the midpoint rule).
     EXPECT_TRUE(std::ranges::equal(got.u_bounds(), fresh.u_bounds())) << what;
     EXPECT_TRUE(std::ranges::equal(got.v_bounds(), fresh.v_bounds())) << what;
-    const rc5d::testing::PixelCheck check(s, fresh_view);
     const int di = got.window().x0 * got.tile_width(), dj = got.window().y0 * got.tile_height();
     const int tw = got.tile_width(), th = got.tile_height();
     for (int ty = 0; ty < got.window().rows; ++ty) {
@@ -506,7 +607,8 @@ void compare_restricted(const scene::Scene& s, const TileGrid& got, const TileGr
                     const std::uint32_t b = fresh_buffer.id_at(i, j);
                     if (a == b) continue;
                     ++differ;
-                    if (!check.explained(a, b, i, j) && tally.unexplained++ < 3) {
+                    std::string why;
+                    if (!check.explained(a, b, i, j, &why) && tally.unexplained++ < 3) {
                         ADD_FAILURE() << what << ": pixel " << i << "," << j << " restricted " << a
                                       << " fresh " << b;
                     }
@@ -558,6 +660,9 @@ TEST(PointSample, RestrictionToAnAlignedChildEqualsAFreshRenderAtTheSamePitch) {
                 EXPECT_EQ(got->u1(), child.u1);
                 EXPECT_EQ(got->v0(), child.v0);
                 EXPECT_EQ(got->v1(), child.v1);
+                const TileWindow& w = got->grid().window();
+                EXPECT_EQ(got->pixel_ray(1, 2).dir,
+                          parent.pixel_ray(1 + w.x0 * 8, 2 + w.y0 * 8).dir);
                 PointSampleSpec fresh_spec = spec;
                 fresh_spec.u0 = child.u0;
                 fresh_spec.u1 = child.u1;
@@ -569,10 +674,11 @@ TEST(PointSample, RestrictionToAnAlignedChildEqualsAFreshRenderAtTheSamePitch) {
                 fresh_spec.height = spec.height >> sv;
                 const PointSample fresh =
                     PointSample::render(renderer, items, fresh_spec, fresh_buffer);
-                compare_restricted(s.scene, got->grid(), fresh.grid(), parent_buffer, fresh_buffer,
-                                   fresh.view().view(fresh_spec.width, fresh_spec.height), tally,
-                                   s.name + " point-sample " + std::to_string(k) + " u/" +
-                                       std::to_string(1 << su) + " v/" + std::to_string(1 << sv));
+                compare_restricted(
+                    got->grid(), fresh.grid(), parent_buffer, fresh_buffer,
+                    SampleCheck(s.scene, fresh.view(), fresh_spec.width, fresh_spec.height), tally,
+                    s.name + " point-sample " + std::to_string(k) + " u/" +
+                        std::to_string(1 << su) + " v/" + std::to_string(1 << sv));
                 // A further restriction while it lines up: a quarter of a half.
                 if (su == 1) {
                     const Cell5D quarter = child.split(Dim::kU)[0];
@@ -653,11 +759,16 @@ TEST(AreaSample, RestrictionToAnAlignedChildSideEqualsAFreshRenderAtTheSamePitch
                 fresh_spec.height = spec.height >> sq;
                 const AreaSample fresh =
                     AreaSample::render(renderer, items, fresh_spec, fresh_buffer);
-                compare_restricted(s.scene, got->grid(), fresh.grid(), parent_buffer, fresh_buffer,
-                                   fresh.view().view(fresh_spec.width, fresh_spec.height), tally,
-                                   s.name + " area-sample " + std::to_string(k) + " p/" +
-                                       std::to_string(1 << sp) + " q/" + std::to_string(1 << sq));
+                compare_restricted(
+                    got->grid(), fresh.grid(), parent_buffer, fresh_buffer,
+                    SampleCheck(s.scene, fresh.view(), fresh_spec.width, fresh_spec.height), tally,
+                    s.name + " area-sample " + std::to_string(k) + " p/" + std::to_string(1 << sp) +
+                        " q/" + std::to_string(1 << sq));
                 EXPECT_EQ(got->weight_per_pixel(), parent.weight_per_pixel());
+                // Window pixels are the render's pixels moved by the window's corner.
+                const TileWindow& w = got->grid().window();
+                EXPECT_EQ(got->pixel_ray(1, 2).org,
+                          parent.pixel_ray(1 + w.x0 * 8, 2 + w.y0 * 8).org);
             }
             // A split across the side: the child on the side's far half keeps
             // the plane (and the whole window), the other one has a new side.
