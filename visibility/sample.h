@@ -126,22 +126,23 @@ struct RestrictionStats {
 // The near plane of every point-sample in a scene whose root box is
 // [root_lo, root_hi]: 2^-20 of the box's largest extent in front of the
 // origin, along the face's axis. It depends on the root box only, never on
-// a cell, so that a sample a child inherits is the one a fresh render at the
-// same point, range and pixel pitch would give.
+// a cell, so that a sample a child inherits was clipped where a fresh render
+// at the same point, range and pixel pitch would clip.
 //
 // Why it is safe. Clipping at `near` removes what lies between the origin's
 // plane and the near plane inside the frustum: a pyramid of height near whose
-// points are all within sqrt(3) near of the origin (|u|, |v| <= 1). A
-// triangle is lost from this sample only when everything of it that the
-// sample sees lies in that pyramid, i.e. it lies within sqrt(3) 2^-20 of
-// the scene's size of a point of the box's surface (the origin). Such a
-// triangle either reaches into the origin box, and then the box-overlap test
-// makes it a candidate anyway, or lies just outside the side, where the area
-// samples of that side (whose front plane is the side itself, no gap) and the
-// point-samples from other origins see it. What the clipped part of a
-// triangle would have hidden is seen through instead: that adds candidates,
-// never loses one. At 2^-20 the reversed float depth still resolves the whole
-// root box (its precision is relative, not tied to far / near).
+// points all lie within sqrt(3) near of the origin (|u|, |v| <= 1). A
+// triangle drops out of this sample only when every pixel ray that reaches
+// it first reaches it inside that pyramid, so the triangle passes within
+// sqrt(3) 2^-20 of the scene's size of the origin, a point of the box's
+// surface. Either it reaches into the origin box, and then the box-overlap
+// test makes it a candidate anyway, or it lies just outside the side, where
+// the area-samples of that side (whose front plane is the side itself: no
+// gap) and point-samples from other origins still see it. What a clipped
+// piece would have hidden is seen through instead: that adds candidates,
+// never loses one. At 2^-20 the reversed float depth still resolves the
+// whole root box, as its precision is relative to the distance, not tied
+// to far / near.
 [[nodiscard]] double point_sample_near(const glm::dvec3& root_lo, const glm::dvec3& root_hi);
 // The far plane of every point-sample (t along the face's axis, |d[axis]| =
 // 1): the root box's extent along the axis plus near, grown by 2^-20, so
