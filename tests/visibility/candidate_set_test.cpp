@@ -1,0 +1,543 @@
+// Candidate sets of single cells (paper 3.3) against independent truth: every
+// sampled candidate has a ray of the cell whose exact first hit among the
+// render set is it (aggressive: nothing invisible), the share of random rays
+// of a cell whose exact first hit over the whole scene is missing (false
+// exclusion) is small and falls with denser sampling, inherited samples give
+// what fresh sampling gives, and the sets do not depend on threads or SIMD
+// targets.
+#include "visibility/sampling.h"
+
+#include <gtest/gtest.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "raster/soft_renderer.h"
+#include "sample_check.h"
+#include "scene/obj.h"
+#include "scene/rooms.h"
+#include "test_support.h"
+#include "tracer/bvh.h"
+#include "tracer/nearest_hit.h"
+#include "visibility/box_overlap.h"
+
+namespace rc5d::visibility {
+namespace {
+
+using raster::ItemBuffer;
+using raster::ItemSet;
+using raster::SoftConfig;
+using raster::SoftRenderer;
+using rc5d::testing::TestRng;
+
+struct NamedScene {
+    std::string name;
+    scene::Scene scene;
+    std::vector<std::uint32_t> all;  // every id, ascending
+};
+
+NamedScene named(std::string name, scene::Scene s) {
+    std::vector<std::uint32_t> all(s.triangle_count());
+    std::iota(all.begin(), all.end(), 0u);
+    return {std::move(name), std::move(s), std::move(all)};
+}
+
+// The rooms scene, and oa_dm1 (an interior) and the teapot (a mesh) when
+// the shared scenes are there.
+const std::vector<NamedScene>& test_scenes() {
+    static const std::vector<NamedScene> scenes = [] {
+        std::vector<NamedScene> out;
+        out.push_back(named("rooms", scene::generate_rooms({}).scene));
+        bool missing = false;
+        for (const char* name : {"oa_dm1", "teapot"}) {
+            if (const auto path = rc5d::testing::shared_scene(std::string(name) + ".obj")) {
+                out.push_back(named(name, scene::load_obj(*path)));
+            } else {
+                missing = true;
+            }
+        }
+        if (missing) {
+            std::printf("shared scenes not all found in %s: testing on %zu scene(s)\n",
+                        rc5d::testing::shared_scenes_dir().c_str(), out.size());
+        }
+        return out;
+    }();
+    return scenes;
+}
+
+struct RootBox {
+    glm::dvec3 lo, hi;
+};
+
+// The scene's bounds grown as the 5D tree's roots are (DESIGN.md).
+RootBox root_box(const scene::Scene& s) {
+    const glm::dvec3 margin = 1e-3 * glm::dvec3(s.bounds().extent()) + 1e-6;
+    return {glm::dvec3(s.bounds().lo) - margin, glm::dvec3(s.bounds().hi) + margin};
+}
+
+// A root cell halved `splits` times along random dimensions (Cell5D::split).
+Cell5D random_cell(const RootBox& root, TestRng& rng, int splits) {
+    Cell5D c = Cell5D::root(DirectionFace{int(rng.below(6))}, root.lo, root.hi);
+    for (int k = 0; k < splits; ++k) {
+        const Dim dim = Dim(rng.below(5));
+        if (c.can_split(dim)) c = c.split(dim)[rng.below(2)];
+    }
+    return c;
+}
+
+CandidateSet fresh_set(const NamedScene& s, const Cell5D& cell, const SamplingConfig& config,
+                       raster::Renderer& renderer) {
+    const RootBox root = root_box(s.scene);
+    return candidate_set(s.scene, cell, s.all, {}, config, renderer, root.lo, root.hi);
+}
+
+// False exclusion --------------------------------------------------------------------------
+
+// A ray of the cell: origin uniform in the box, direction uniform over the
+// rectangle.
+Ray random_ray(const Cell5D& c, TestRng& rng) {
+    glm::dvec3 o;
+    for (int k = 0; k < 3; ++k) o[k] = rng.uniform(c.lo[k], c.hi[k]);
+    const glm::dvec3 d = c.face.direction(rng.uniform(c.u0, c.u1), rng.uniform(c.v0, c.v1));
+    return Ray{glm::vec3(o), glm::vec3(d)};
+}
+
+// The share of `rays` random rays of the cell whose exact first hit over the
+// whole scene is not in `ids`.
+double false_exclusion(const tracer::Bvh& bvh, const Cell5D& cell,
+                       const std::vector<std::uint32_t>& ids, int rays, TestRng& rng) {
+    int missed = 0;
+    for (int k = 0; k < rays; ++k) {
+        const tracer::Hit hit = bvh.closest_hit(random_ray(cell, rng));
+        if (hit.hit() && !std::binary_search(ids.begin(), ids.end(), hit.id)) ++missed;
+    }
+    return double(missed) / double(rays);
+}
+
+struct Measurement {
+    std::vector<double> shares;  // per cell
+    double seconds = 0.0;        // candidate sets only
+    std::size_t renders = 0, candidates = 0;
+    [[nodiscard]] double mean() const {
+        return shares.empty()
+                   ? 0.0
+                   : std::accumulate(shares.begin(), shares.end(), 0.0) / double(shares.size());
+    }
+    void print(const char* what) const {
+        std::vector<double> s = shares;
+        std::sort(s.begin(), s.end());
+        const auto at = [&](double q) { return s[std::size_t(q * double(s.size() - 1))]; };
+        std::printf(
+            "%s: %zu cells, false exclusion mean %.4f%%, min %.4f%%, median %.4f%%, 90%% %.4f%%, "
+            "max %.4f%%, cells with none %zu; %.2f s, %zu renders, %.1f candidates per cell\n",
+            what, s.size(), 100 * mean(), 100 * s.front(), 100 * at(0.5), 100 * at(0.9),
+            100 * s.back(), std::size_t(std::count(s.begin(), s.end(), 0.0)), seconds, renders,
+            double(candidates) / double(s.size()));
+    }
+};
+
+// `cells` cells per scene at depths 0..10 in turn, `rays` rays each, the same
+// cells and rays for every config (the seed).
+Measurement measure(const SamplingConfig& config, int cells, int rays, std::uint64_t seed) {
+    Measurement m;
+    SoftRenderer renderer;
+    for (const NamedScene& s : test_scenes()) {
+        const tracer::Bvh bvh(s.scene);
+        const RootBox root = root_box(s.scene);
+        TestRng rng(seed);
+        for (int k = 0; k < cells; ++k) {
+            const Cell5D cell = random_cell(root, rng, k % 11);
+            const CandidateSet set = fresh_set(s, cell, config, renderer);
+            m.seconds += set.stats.seconds;
+            m.renders += set.stats.point_samples_taken + set.stats.area_samples_taken;
+            m.candidates += set.ids.size();
+            m.shares.push_back(false_exclusion(bvh, cell, set.ids, rays, rng));
+        }
+    }
+    return m;
+}
+
+// The quad error ---------------------------------------------------------------------------
+
+TEST(QuadError, IsOneLessTheLeastWeightedShareOfTheCommonItems) {
+    using raster::ItemCount;
+    const std::vector<ItemCount> a = {{1, 30}, {2, 10}}, b = {{1, 5}, {2, 5}, {3, 10}};
+    const std::vector<ItemCount> none;
+    const auto err = [](const std::vector<ItemCount>& s0, const std::vector<ItemCount>& s1,
+                        const std::vector<ItemCount>& s2, const std::vector<ItemCount>& s3,
+                        double w = 1.0) {
+        const std::array<CornerItems, 4> c = {CornerItems{s0, w}, {s1, w}, {s2, 0.5 * w}, {s3, w}};
+        return quad_error(c);
+    };
+    EXPECT_EQ(err(a, a, a, a), 0.0);
+    // ∩ = {1, 2}: a keeps 40 of 40, b 10 of 20.
+    EXPECT_DOUBLE_EQ(err(a, b, a, a), 0.5);
+    EXPECT_DOUBLE_EQ(err(a, b, a, a, 0.25), 0.5);  // a weight per sample cancels
+    // A corner that saw nothing: ∩ is empty, the others keep nothing.
+    EXPECT_EQ(err(a, a, none, a), 1.0);
+    EXPECT_EQ(err(none, none, none, none), 0.0);
+}
+
+// Configuration ----------------------------------------------------------------------------
+
+TEST(SamplingConfig, DefaultScheduleMovesFromAreaToPointSamplesAndFallsWithDepth) {
+    const SamplingConfig c;
+    EXPECT_NO_THROW(c.validate());
+    EXPECT_GT(c.area_depth_at(0), c.point_depth_at(0));
+    EXPECT_GT(c.point_depth_at(c.point_depth), c.area_depth_at(c.point_depth));
+    for (int d = 0; d < 40; ++d) {
+        EXPECT_LE(c.sample_depth_at(d + 1), c.sample_depth_at(d));
+        EXPECT_LE(c.resolution_at(d + 1), c.resolution_at(d));
+        EXPECT_GE(c.resolution_at(d), c.min_resolution);
+        EXPECT_GE(c.point_depth_at(d), 0);
+        EXPECT_GE(c.area_depth_at(d), 0);
+    }
+    EXPECT_EQ(c.resolution_at(0), c.resolution);
+    EXPECT_EQ(c.sample_depth_at(0), c.sample_depth);
+}
+
+TEST(SamplingConfig, RejectsOutOfRangeFieldsNamingThem) {
+    SamplingConfig c;
+    c.resolution = 24;
+    rc5d::testing::expect_error([&] { c.validate(); }, ErrorKind::kBadInput, {"resolution"});
+    c = {};
+    c.tiles = 3;
+    rc5d::testing::expect_error([&] { c.validate(); }, ErrorKind::kBadInput, {"tiles"});
+    c = {};
+    c.error_threshold = -0.1;
+    rc5d::testing::expect_error([&] { c.validate(); }, ErrorKind::kBadInput, {"error_threshold"});
+}
+
+// Aggressive: nothing invisible ------------------------------------------------------------
+
+// The ray's origin lies on the closed box (up to its float rounding) and its
+// direction in the closed rectangle of the cell's face (measured on that
+// face: on the cube's edges, v = ±1, another face may claim it too).
+bool is_ray_of(const Cell5D& c, const Ray& r) {
+    const double slack = 1e-6;
+    for (int k = 0; k < 3; ++k) {
+        const double e = slack * (std::abs(c.lo[k]) + std::abs(c.hi[k]) + 1.0);
+        if (r.org[k] < c.lo[k] - e || r.org[k] > c.hi[k] + e) return false;
+    }
+    const double along = double(r.dir[c.face.axis()]) * c.face.sign();
+    if (!(along > 0.0)) return false;
+    const double u = r.dir[c.face.u_axis()] / along, v = r.dir[c.face.v_axis()] / along;
+    return u >= c.u0 - slack && u <= c.u1 + slack && v >= c.v0 - slack && v <= c.v1 + slack;
+}
+
+// Every candidate that does not overlap the box has a witness ray of the
+// cell whose exact first hit among the render set is the candidate, or
+// whose pixel lies on an edge or a tie (sample_check.h).
+void expect_witnesses_hit(const NamedScene& s, const Cell5D& cell,
+                          std::span<const std::uint32_t> render_set, const CandidateSet& set,
+                          std::size_t& agree, std::size_t& explained, const std::string& what) {
+    ASSERT_EQ(set.witnesses.size() + set.box_overlaps, set.ids.size()) << what;
+    for (const Witness& w : set.witnesses) {
+        ASSERT_TRUE(std::binary_search(set.ids.begin(), set.ids.end(), w.id)) << what;
+        const auto v = s.scene.vertices(w.id);
+        EXPECT_FALSE(triangle_overlaps_box(v[0], v[1], v[2], cell.lo, cell.hi)) << what;
+        EXPECT_TRUE(is_ray_of(cell, w.ray))
+            << what << ": witness of " << w.id << " org " << w.ray.org.x << "," << w.ray.org.y
+            << "," << w.ray.org.z << " dir " << w.ray.dir.x << "," << w.ray.dir.y << ","
+            << w.ray.dir.z << " box " << cell.lo.x << "," << cell.lo.y << "," << cell.lo.z << " "
+            << cell.hi.x << "," << cell.hi.y << "," << cell.hi.z << " face " << cell.face.face
+            << " uv " << cell.u0 << "," << cell.u1 << "," << cell.v0 << "," << cell.v1
+            << (w.area ? " area" : " point");
+        const std::uint32_t truth = tracer::nearest_hit(s.scene, render_set, w.ray).id;
+        if (truth == w.id) {
+            ++agree;
+            continue;
+        }
+        // Explain it in the sample's render (pixel_check.h).
+        std::string why;
+        bool ok = false;
+        if (w.area) {
+            const AreaSample& a = *set.samples.areas[w.sample].sample;
+            const TileGrid& g = a.grid();
+            const testing::SampleCheck check(s.scene, a.view(), g.window().tiles_x * g.tile_width(),
+                                             g.window().tiles_y * g.tile_height());
+            ok = check.explained(w.id, truth, w.i + g.window().x0 * g.tile_width(),
+                                 w.j + g.window().y0 * g.tile_height(), &why);
+        } else {
+            const PointSample& p = *set.samples.points[w.sample].sample;
+            const TileGrid& g = p.grid();
+            const testing::SampleCheck check(s.scene, p.view(), g.window().tiles_x * g.tile_width(),
+                                             g.window().tiles_y * g.tile_height());
+            ok = check.explained(w.id, truth, w.i + g.window().x0 * g.tile_width(),
+                                 w.j + g.window().y0 * g.tile_height(), &why);
+        }
+        EXPECT_TRUE(ok) << what << ": witness of " << w.id << " hits " << truth;
+        ++explained;
+    }
+}
+
+TEST(CandidateSet, EverySampledCandidateHasARayOfTheCellThatHitsItFirst) {
+    TestRng rng(101);
+    SoftRenderer renderer;
+    const SamplingConfig config;
+    std::size_t agree = 0, explained = 0, cells = 0;
+    for (const NamedScene& s : test_scenes()) {
+        const RootBox root = root_box(s.scene);
+        for (int k = 0; k < 6; ++k) {
+            const Cell5D cell = random_cell(root, rng, 1 + int(rng.below(10)));
+            const CandidateSet set = fresh_set(s, cell, config, renderer);
+            expect_witnesses_hit(s, cell, s.all, set, agree, explained,
+                                 s.name + " cell " + std::to_string(k));
+            // And a child of it, rendering only the parent's candidates.
+            const Cell5D child = cell.split(Dim(rng.below(5)))[rng.below(2)];
+            const CandidateSet child_set =
+                candidate_set(s.scene, child, set.ids, inherit(set.samples, child), config,
+                              renderer, root.lo, root.hi);
+            expect_witnesses_hit(s, child, set.ids, child_set, agree, explained,
+                                 s.name + " child " + std::to_string(k));
+            EXPECT_TRUE(std::includes(set.ids.begin(), set.ids.end(), child_set.ids.begin(),
+                                      child_set.ids.end()));
+            cells += 2;
+        }
+    }
+    std::printf("%zu cells: %zu witnesses hit their candidate, %zu explained (edge, tie)\n", cells,
+                agree, explained);
+    EXPECT_GT(agree, 0u);
+    EXPECT_GE(double(agree), 0.95 * double(agree + explained));
+}
+
+TEST(CandidateSet, HoldsEveryBoxOverlapOfTheRenderSetAndNothingElseUnseen) {
+    TestRng rng(102);
+    SoftRenderer renderer;
+    const NamedScene& s = test_scenes().front();
+    for (int k = 0; k < 4; ++k) {
+        const Cell5D cell = random_cell(root_box(s.scene), rng, 4 + k);
+        const CandidateSet set = fresh_set(s, cell, {}, renderer);
+        std::size_t overlaps = 0;
+        for (const std::uint32_t id : s.all) {
+            const auto v = s.scene.vertices(id);
+            if (!triangle_overlaps_box(v[0], v[1], v[2], cell.lo, cell.hi)) continue;
+            ++overlaps;
+            EXPECT_TRUE(std::binary_search(set.ids.begin(), set.ids.end(), id));
+        }
+        EXPECT_EQ(set.box_overlaps, overlaps);
+        EXPECT_TRUE(std::is_sorted(set.ids.begin(), set.ids.end()));
+        EXPECT_EQ(std::adjacent_find(set.ids.begin(), set.ids.end()), set.ids.end());
+        EXPECT_GT(set.stats.point_samples_taken, 0u);
+        EXPECT_GT(set.stats.area_samples_taken, 0u);
+        EXPECT_EQ(set.samples.points.size() + set.samples.areas.size() > 0, true);
+    }
+}
+
+// False exclusion ----------------------------------------------------------------------------
+
+TEST(CandidateSet, FalseExclusionIsRareWithTheDefaultConfig) {
+    const Measurement m = measure({}, 14, 2000, 201);
+    m.print("default config");
+    EXPECT_LT(m.mean(), 0.005);
+}
+
+TEST(CandidateSet, DenserSamplingExcludesLess) {
+    SamplingConfig sparse;
+    sparse.sample_depth = 0;
+    sparse.resolution = 8;
+    sparse.min_resolution = 4;
+    sparse.error_threshold = 0.5;
+    SamplingConfig dense;
+    dense.sample_depth = 3;
+    dense.resolution = 64;
+    dense.error_threshold = 0.02;
+    const Measurement a = measure(sparse, 6, 1500, 202);
+    a.print("sparse (S 0, 8 px, E 0.5)");
+    const Measurement b = measure({}, 6, 1500, 202);
+    b.print("default");
+    const Measurement c = measure(dense, 6, 1500, 202);
+    c.print("dense (S 3, 64 px, E 0.02)");
+    EXPECT_LE(b.mean(), a.mean());
+    EXPECT_LE(c.mean(), b.mean());
+    EXPECT_LT(c.mean(), a.mean());
+}
+
+// Inheritance -------------------------------------------------------------------------------
+
+// A child's set from its parent's samples against the child sampled afresh
+// with the same render set. Samples kept as they were are the very samples a
+// fresh render of their spec gives (DESIGN.md, Determinism: rendered with R,
+// seeing V, V ⊆ R' ⊆ R), which is asserted bit for bit; restricted ones see
+// the parent's pixel rays, not a fresh render's, so the sets may differ
+// where those differ: the difference is counted and held small.
+TEST(CandidateSet, InheritedSamplesGiveWhatFreshSamplingGives) {
+    TestRng rng(301);
+    SoftRenderer renderer;
+    SamplingConfig config;
+    config.resolution_fall = 100;  // the same pixels at parent and child
+    config.sample_depth_fall = 100;
+    config.point_depth = 100;
+    std::size_t reused = 0, refused = 0, same_sets = 0, children = 0, exact_checked = 0;
+    std::size_t symmetric = 0, total = 0;
+    ItemBuffer scratch;
+    for (const NamedScene& s : test_scenes()) {
+        const RootBox root = root_box(s.scene);
+        for (int k = 0; k < 5; ++k) {
+            const Cell5D parent = random_cell(root, rng, 1 + int(rng.below(8)));
+            const CandidateSet p = fresh_set(s, parent, config, renderer);
+            const ItemSet render_set(s.scene, p.ids);
+            for (const Cell5D& child : parent.split(Dim(k % 5))) {
+                const InheritedSamples inherited = inherit(p.samples, child);
+                const CandidateSet a = candidate_set(s.scene, child, p.ids, inherited, config,
+                                                     renderer, root.lo, root.hi);
+                const CandidateSet b =
+                    candidate_set(s.scene, child, p.ids, {}, config, renderer, root.lo, root.hi);
+                EXPECT_EQ(a.box_overlaps, b.box_overlaps);
+                EXPECT_EQ(b.stats.point_samples_reused + b.stats.area_samples_reused, 0u);
+                reused += a.stats.point_samples_reused + a.stats.area_samples_reused;
+                refused += a.stats.restriction_refusals;
+                ++children;
+                same_sets += a.ids == b.ids;
+                std::vector<std::uint32_t> diff;
+                std::set_symmetric_difference(a.ids.begin(), a.ids.end(), b.ids.begin(),
+                                              b.ids.end(), std::back_inserter(diff));
+                symmetric += diff.size();
+                total += b.ids.size();
+                // Kept as they were: exactly a fresh render with the child's set.
+                for (const HeldPointSample& h : a.samples.points) {
+                    const bool kept =
+                        std::any_of(p.samples.points.begin(), p.samples.points.end(),
+                                    [&](const HeldPointSample& q) { return q.sample == h.sample; });
+                    if (!kept) continue;
+                    const raster::PointSampleView& v = h.sample->view();
+                    PointSampleSpec spec{v.origin,
+                                         v.face,
+                                         v.u0,
+                                         v.u1,
+                                         v.v0,
+                                         v.v1,
+                                         root.lo,
+                                         root.hi,
+                                         config.resolution,
+                                         config.resolution,
+                                         config.tiles,
+                                         config.tiles};
+                    EXPECT_EQ(PointSample::render(renderer, render_set, spec, scratch).grid(),
+                              h.sample->grid());
+                    ++exact_checked;
+                }
+                for (const HeldAreaSample& h : a.samples.areas) {
+                    const bool kept =
+                        std::any_of(p.samples.areas.begin(), p.samples.areas.end(),
+                                    [&](const HeldAreaSample& q) { return q.sample == h.sample; });
+                    if (!kept) continue;
+                    const raster::AreaSampleView& v = h.sample->view();
+                    AreaSampleSpec spec{v.box_lo,
+                                        v.box_hi,
+                                        h.sample->side(),
+                                        v.face,
+                                        v.u,
+                                        v.v,
+                                        root.lo,
+                                        root.hi,
+                                        config.resolution,
+                                        config.resolution,
+                                        config.tiles,
+                                        config.tiles};
+                    EXPECT_EQ(AreaSample::render(renderer, render_set, spec, scratch).grid(),
+                              h.sample->grid());
+                    ++exact_checked;
+                }
+            }
+        }
+    }
+    std::printf(
+        "%zu children: %zu samples inherited (%zu kept unchanged and checked against fresh "
+        "renders), %zu restrictions refused; %zu sets equal to fresh sampling, the rest differ "
+        "in %zu of %zu ids\n",
+        children, reused, exact_checked, refused, same_sets, symmetric, total);
+    EXPECT_GT(reused, 0u);
+    EXPECT_GT(exact_checked, 0u);
+    EXPECT_LE(double(symmetric), 0.05 * double(total));
+}
+
+// Determinism -----------------------------------------------------------------------------
+
+struct CellCase {
+    const NamedScene* scene;
+    Cell5D cell;
+};
+
+std::vector<CellCase> determinism_cases() {
+    TestRng rng(401);
+    std::vector<CellCase> cases;
+    for (const NamedScene& s : test_scenes()) {
+        for (int k = 0; k < 6; ++k) {
+            cases.push_back({&s, random_cell(root_box(s.scene), rng, 2 + int(rng.below(9)))});
+        }
+    }
+    return cases;
+}
+
+// What must not change: the ids, and the items every held sample saw.
+struct Digest {
+    std::vector<std::uint32_t> ids;
+    std::vector<std::vector<raster::ItemCount>> samples;
+    friend bool operator==(const Digest&, const Digest&) = default;
+};
+
+Digest digest(const CandidateSet& set) {
+    Digest d{set.ids, {}};
+    for (const auto& h : set.samples.points) d.samples.push_back(h.sample->items());
+    for (const auto& h : set.samples.areas) d.samples.push_back(h.sample->items());
+    return d;
+}
+
+std::vector<Digest> parallel_sets(const std::vector<CellCase>& cases, int threads) {
+    std::vector<Digest> out(cases.size());
+    tbb::enumerable_thread_specific<SoftRenderer> renderers;
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+        tbb::parallel_for(std::size_t(0), cases.size(), [&](std::size_t k) {
+            out[k] = digest(fresh_set(*cases[k].scene, cases[k].cell, {}, renderers.local()));
+        });
+    });
+    return out;
+}
+
+TEST(CandidateSet, SameSetsForOneAndTwoThreads) {
+    const std::vector<CellCase> cases = determinism_cases();
+    const std::vector<Digest> one = parallel_sets(cases, 1), two = parallel_sets(cases, 2);
+    ASSERT_EQ(one.size(), two.size());
+    for (std::size_t k = 0; k < one.size(); ++k) EXPECT_TRUE(one[k] == two[k]) << "cell " << k;
+}
+
+class PinnedTarget {
+public:
+    explicit PinnedTarget(std::int64_t bits) { SoftRenderer::force_simd_target(bits); }
+    ~PinnedTarget() { SoftRenderer::force_simd_target(0); }
+    PinnedTarget(const PinnedTarget&) = delete;
+    PinnedTarget& operator=(const PinnedTarget&) = delete;
+};
+
+TEST(CandidateSet, EverySimdTargetGivesTheScalarReferencesSets) {
+    std::vector<CellCase> cases = determinism_cases();
+    cases.resize(4);
+    SoftRenderer reference(SoftConfig{.simd = false});
+    std::vector<Digest> want;
+    for (const CellCase& c : cases)
+        want.push_back(digest(fresh_set(*c.scene, c.cell, {}, reference)));
+    const auto targets = SoftRenderer::simd_targets();
+    ASSERT_FALSE(targets.empty());
+    for (const auto& target : targets) {
+        const PinnedTarget pin(target.bits);
+        SoftRenderer simd;
+        for (std::size_t k = 0; k < cases.size(); ++k) {
+            EXPECT_TRUE(digest(fresh_set(*cases[k].scene, cases[k].cell, {}, simd)) == want[k])
+                << "cell " << k << " on " << target.name;
+        }
+    }
+    std::printf("compared %zu candidate sets on each of %zu targets\n", want.size(),
+                targets.size());
+}
+
+}  // namespace
+}  // namespace rc5d::visibility
