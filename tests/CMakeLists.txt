@@ -63,8 +63,10 @@ add_dependencies(app_tests rc5d-cpu)
 
 # The long checks, opt-in: -DRC5D_LONG_TESTS=ON.
 if(RC5D_LONG_TESTS)
-    rc5d_add_test_binary(long_checks LABEL long TIMEOUT 3600 SOURCES tracer/bvh_long_check.cpp)
-    target_link_libraries(long_checks PRIVATE rc5d_tracer)
+    rc5d_add_test_binary(long_checks LABEL long TIMEOUT 3600 SOURCES
+        tracer/bvh_long_check.cpp
+        visibility/candidate_set_long_check.cpp)
+    target_link_libraries(long_checks PRIVATE rc5d_tracer rc5d_visibility)
 endif()
 
 rc5d_add_test_binary(raster_tests LABEL unit TIMEOUT 180 SOURCES

@@ -51,29 +51,37 @@ namespace rc5d::visibility {
 //   the dominant kind (area-samples while d < point_depth, point-samples
 //   from there on) samples to S(d), the other to max(0, S(d) - minor_depth_drop).
 // With the defaults: area-samples to depth 2 and point-samples to depth 1
-// at cell depths 0..5, then point-samples to depth 2 and area-samples to
-// depth 1 up to depth 11, and 1 and 0 below that; 32 x 32 pixels down to
-// cell depth 5, 16 x 16 to 11, 8 x 8 below. The defaults come from
-// measuring false exclusion against time (tests/visibility/candidate_set_test.cpp,
-// CandidateSet.FalseExclusionAgainstTimeTable).
+// at 64 x 64 pixels for cell depths 0..11; point-samples to 1 and
+// area-samples to 0 (the corners) at 32 x 32 for 12..23; both to 0 below,
+// 16 x 16 down to 35, then 8 x 8. They come from measuring false exclusion
+// against sampling time on cells of depths 0..10 in the rooms scene, oa_dm1
+// and the teapot
+// (CandidateSetLong.FalseExclusionAgainstTimeTable in
+// tests/visibility/candidate_set_long_check.cpp): resolution and sample
+// depth matter most, the error threshold little (corners far apart rarely
+// agree within it, so quads mostly split to the depth allowed).
 struct SamplingConfig {
     // S at the root: at most (2^S + 1)^2 samples of each kind on a side.
     // Paper Table 1 uses 6 with a GPU; 2 keeps a CPU build's renders per
-    // cell near a hundred while the measured false exclusion stays far
-    // below 0.5%.
+    // cell near sixty while the measured false exclusion stays well below
+    // 0.5% (3 cuts it to a third for 2.7 times the renders).
     int sample_depth = 2;
     // The least S any cell samples to: 0 still takes the four corners.
     int min_sample_depth = 0;
     // Cell levels per step down of S (3.3.2: no deeper than the parent).
-    int sample_depth_fall = 6;
+    // Falling every 6 levels gave four times the measured false exclusion
+    // (cells of depths 6..10 then sample shallower and coarser).
+    int sample_depth_fall = 12;
     // Pixels per side of a sample at the root (a power of two, at least
-    // tiles, at most raster::kMaxViewportSize).
-    int resolution = 32;
+    // tiles, at most raster::kMaxViewportSize). 64 measured half of 32's
+    // false exclusion (small triangles fall between 32's pixels) for
+    // twice the time; 128 halves it again for 2.5 times the time.
+    int resolution = 64;
     // The least resolution (a power of two, at least tiles).
     int min_resolution = 8;
     // Cell levels per halving of the resolution (3.3.2: children need no
     // higher resolution than their parent).
-    int resolution_fall = 6;
+    int resolution_fall = 12;
     // Tiles per side of a sample's grid (paper 3.2.3: a child keeps the
     // tiles inside it): 4 lets two splits of a dimension restrict before
     // a render.
@@ -84,7 +92,9 @@ struct SamplingConfig {
     double error_threshold = 0.1;
     // Cell depth from which point-samples dominate (3.3.2: area-samples
     // near the root, where sides are large, point-samples deeper down).
-    int point_depth = 6;
+    // Area-samples measured better than point-samples at every depth up
+    // to 10; 12 hands over where sample depth and resolution first fall.
+    int point_depth = 12;
     // How much shallower the other kind samples.
     int minor_depth_drop = 1;
 

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "candidate_check.h"
 #include "raster/soft_renderer.h"
 #include "sample_check.h"
 #include "scene/obj.h"
@@ -37,132 +38,15 @@ using raster::SoftConfig;
 using raster::SoftRenderer;
 using rc5d::testing::TestRng;
 
-struct NamedScene {
-    std::string name;
-    scene::Scene scene;
-    std::vector<std::uint32_t> all;  // every id, ascending
-};
-
-NamedScene named(std::string name, scene::Scene s) {
-    std::vector<std::uint32_t> all(s.triangle_count());
-    std::iota(all.begin(), all.end(), 0u);
-    return {std::move(name), std::move(s), std::move(all)};
-}
-
-// The rooms scene, and oa_dm1 (an interior) and the teapot (a mesh) when
-// the shared scenes are there.
-const std::vector<NamedScene>& test_scenes() {
-    static const std::vector<NamedScene> scenes = [] {
-        std::vector<NamedScene> out;
-        out.push_back(named("rooms", scene::generate_rooms({}).scene));
-        bool missing = false;
-        for (const char* name : {"oa_dm1", "teapot"}) {
-            if (const auto path = rc5d::testing::shared_scene(std::string(name) + ".obj")) {
-                out.push_back(named(name, scene::load_obj(*path)));
-            } else {
-                missing = true;
-            }
-        }
-        if (missing) {
-            std::printf("shared scenes not all found in %s: testing on %zu scene(s)\n",
-                        rc5d::testing::shared_scenes_dir().c_str(), out.size());
-        }
-        return out;
-    }();
-    return scenes;
-}
-
-struct RootBox {
-    glm::dvec3 lo, hi;
-};
-
-// The scene's bounds grown as the 5D tree's roots are (DESIGN.md).
-RootBox root_box(const scene::Scene& s) {
-    const glm::dvec3 margin = 1e-3 * glm::dvec3(s.bounds().extent()) + 1e-6;
-    return {glm::dvec3(s.bounds().lo) - margin, glm::dvec3(s.bounds().hi) + margin};
-}
-
-// A root cell halved `splits` times along random dimensions (Cell5D::split).
-Cell5D random_cell(const RootBox& root, TestRng& rng, int splits) {
-    Cell5D c = Cell5D::root(DirectionFace{int(rng.below(6))}, root.lo, root.hi);
-    for (int k = 0; k < splits; ++k) {
-        const Dim dim = Dim(rng.below(5));
-        if (c.can_split(dim)) c = c.split(dim)[rng.below(2)];
-    }
-    return c;
-}
-
-CandidateSet fresh_set(const NamedScene& s, const Cell5D& cell, const SamplingConfig& config,
-                       raster::Renderer& renderer) {
-    const RootBox root = root_box(s.scene);
-    return candidate_set(s.scene, cell, s.all, {}, config, renderer, root.lo, root.hi);
-}
-
-// False exclusion --------------------------------------------------------------------------
-
-// A ray of the cell: origin uniform in the box, direction uniform over the
-// rectangle.
-Ray random_ray(const Cell5D& c, TestRng& rng) {
-    glm::dvec3 o;
-    for (int k = 0; k < 3; ++k) o[k] = rng.uniform(c.lo[k], c.hi[k]);
-    const glm::dvec3 d = c.face.direction(rng.uniform(c.u0, c.u1), rng.uniform(c.v0, c.v1));
-    return Ray{glm::vec3(o), glm::vec3(d)};
-}
-
-// The share of `rays` random rays of the cell whose exact first hit over the
-// whole scene is not in `ids`.
-double false_exclusion(const tracer::Bvh& bvh, const Cell5D& cell,
-                       const std::vector<std::uint32_t>& ids, int rays, TestRng& rng) {
-    int missed = 0;
-    for (int k = 0; k < rays; ++k) {
-        const tracer::Hit hit = bvh.closest_hit(random_ray(cell, rng));
-        if (hit.hit() && !std::binary_search(ids.begin(), ids.end(), hit.id)) ++missed;
-    }
-    return double(missed) / double(rays);
-}
-
-struct Measurement {
-    std::vector<double> shares;  // per cell
-    double seconds = 0.0;        // candidate sets only
-    std::size_t renders = 0, candidates = 0;
-    [[nodiscard]] double mean() const {
-        return shares.empty()
-                   ? 0.0
-                   : std::accumulate(shares.begin(), shares.end(), 0.0) / double(shares.size());
-    }
-    void print(const char* what) const {
-        std::vector<double> s = shares;
-        std::sort(s.begin(), s.end());
-        const auto at = [&](double q) { return s[std::size_t(q * double(s.size() - 1))]; };
-        std::printf(
-            "%s: %zu cells, false exclusion mean %.4f%%, min %.4f%%, median %.4f%%, 90%% %.4f%%, "
-            "max %.4f%%, cells with none %zu; %.2f s, %zu renders, %.1f candidates per cell\n",
-            what, s.size(), 100 * mean(), 100 * s.front(), 100 * at(0.5), 100 * at(0.9),
-            100 * s.back(), std::size_t(std::count(s.begin(), s.end(), 0.0)), seconds, renders,
-            double(candidates) / double(s.size()));
-    }
-};
-
-// `cells` cells per scene at depths 0..10 in turn, `rays` rays each, the same
-// cells and rays for every config (the seed).
-Measurement measure(const SamplingConfig& config, int cells, int rays, std::uint64_t seed) {
-    Measurement m;
-    SoftRenderer renderer;
-    for (const NamedScene& s : test_scenes()) {
-        const tracer::Bvh bvh(s.scene);
-        const RootBox root = root_box(s.scene);
-        TestRng rng(seed);
-        for (int k = 0; k < cells; ++k) {
-            const Cell5D cell = random_cell(root, rng, k % 11);
-            const CandidateSet set = fresh_set(s, cell, config, renderer);
-            m.seconds += set.stats.seconds;
-            m.renders += set.stats.point_samples_taken + set.stats.area_samples_taken;
-            m.candidates += set.ids.size();
-            m.shares.push_back(false_exclusion(bvh, cell, set.ids, rays, rng));
-        }
-    }
-    return m;
-}
+using testing::false_exclusion;
+using testing::fresh_set;
+using testing::measure;
+using testing::Measurement;
+using testing::NamedScene;
+using testing::random_cell;
+using testing::root_box;
+using testing::RootBox;
+using testing::test_scenes;
 
 // The quad error ---------------------------------------------------------------------------
 
@@ -334,27 +218,26 @@ TEST(CandidateSet, HoldsEveryBoxOverlapOfTheRenderSetAndNothingElseUnseen) {
 // False exclusion ----------------------------------------------------------------------------
 
 TEST(CandidateSet, FalseExclusionIsRareWithTheDefaultConfig) {
-    const Measurement m = measure({}, 14, 2000, 201);
+    const Measurement m = measure({}, 40, 2000, 201);
     m.print("default config");
     EXPECT_LT(m.mean(), 0.005);
 }
 
 TEST(CandidateSet, DenserSamplingExcludesLess) {
     SamplingConfig sparse;
-    sparse.sample_depth = 0;
-    sparse.resolution = 8;
-    sparse.min_resolution = 4;
-    sparse.error_threshold = 0.5;
+    sparse.sample_depth = 1;
+    sparse.resolution = 32;
+    sparse.error_threshold = 0.3;
     SamplingConfig dense;
     dense.sample_depth = 3;
-    dense.resolution = 64;
-    dense.error_threshold = 0.02;
-    const Measurement a = measure(sparse, 6, 1500, 202);
-    a.print("sparse (S 0, 8 px, E 0.5)");
-    const Measurement b = measure({}, 6, 1500, 202);
-    b.print("default");
-    const Measurement c = measure(dense, 6, 1500, 202);
-    c.print("dense (S 3, 64 px, E 0.02)");
+    dense.resolution = 128;
+    dense.error_threshold = 0.05;
+    const Measurement a = measure(sparse, 12, 1500, 202);
+    a.print("sparse (S 1, 32 px, E 0.3)");
+    const Measurement b = measure({}, 12, 1500, 202);
+    b.print("default (S 2, 64 px, E 0.1)");
+    const Measurement c = measure(dense, 12, 1500, 202);
+    c.print("dense (S 3, 128 px, E 0.05)");
     EXPECT_LE(b.mean(), a.mean());
     EXPECT_LE(c.mean(), b.mean());
     EXPECT_LT(c.mean(), a.mean());
@@ -381,13 +264,16 @@ TEST(CandidateSet, InheritedSamplesGiveWhatFreshSamplingGives) {
     for (const NamedScene& s : test_scenes()) {
         const RootBox root = root_box(s.scene);
         for (int k = 0; k < 5; ++k) {
-            const Cell5D parent = random_cell(root, rng, 1 + int(rng.below(8)));
-            const CandidateSet p = fresh_set(s, parent, config, renderer);
-            const ItemSet render_set(s.scene, p.ids);
-            for (const Cell5D& child : parent.split(Dim(k % 5))) {
+            // Three splits of one dimension in a row: the third cuts tiles
+            // of four in two, so restriction is refused there.
+            Cell5D parent = random_cell(root, rng, 1 + int(rng.below(6)));
+            CandidateSet p = fresh_set(s, parent, config, renderer);
+            for (int level = 0; level < 3; ++level) {
+                const Cell5D child = parent.split(Dim(k % 5))[rng.below(2)];
+                const ItemSet render_set(s.scene, p.ids);
                 const InheritedSamples inherited = inherit(p.samples, child);
-                const CandidateSet a = candidate_set(s.scene, child, p.ids, inherited, config,
-                                                     renderer, root.lo, root.hi);
+                CandidateSet a = candidate_set(s.scene, child, p.ids, inherited, config, renderer,
+                                               root.lo, root.hi);
                 const CandidateSet b =
                     candidate_set(s.scene, child, p.ids, {}, config, renderer, root.lo, root.hi);
                 EXPECT_EQ(a.box_overlaps, b.box_overlaps);
@@ -408,18 +294,18 @@ TEST(CandidateSet, InheritedSamplesGiveWhatFreshSamplingGives) {
                                     [&](const HeldPointSample& q) { return q.sample == h.sample; });
                     if (!kept) continue;
                     const raster::PointSampleView& v = h.sample->view();
-                    PointSampleSpec spec{v.origin,
-                                         v.face,
-                                         v.u0,
-                                         v.u1,
-                                         v.v0,
-                                         v.v1,
-                                         root.lo,
-                                         root.hi,
-                                         config.resolution,
-                                         config.resolution,
-                                         config.tiles,
-                                         config.tiles};
+                    const PointSampleSpec spec{v.origin,
+                                               v.face,
+                                               v.u0,
+                                               v.u1,
+                                               v.v0,
+                                               v.v1,
+                                               root.lo,
+                                               root.hi,
+                                               config.resolution,
+                                               config.resolution,
+                                               config.tiles,
+                                               config.tiles};
                     EXPECT_EQ(PointSample::render(renderer, render_set, spec, scratch).grid(),
                               h.sample->grid());
                     ++exact_checked;
@@ -430,22 +316,24 @@ TEST(CandidateSet, InheritedSamplesGiveWhatFreshSamplingGives) {
                                     [&](const HeldAreaSample& q) { return q.sample == h.sample; });
                     if (!kept) continue;
                     const raster::AreaSampleView& v = h.sample->view();
-                    AreaSampleSpec spec{v.box_lo,
-                                        v.box_hi,
-                                        h.sample->side(),
-                                        v.face,
-                                        v.u,
-                                        v.v,
-                                        root.lo,
-                                        root.hi,
-                                        config.resolution,
-                                        config.resolution,
-                                        config.tiles,
-                                        config.tiles};
+                    const AreaSampleSpec spec{v.box_lo,
+                                              v.box_hi,
+                                              h.sample->side(),
+                                              v.face,
+                                              v.u,
+                                              v.v,
+                                              root.lo,
+                                              root.hi,
+                                              config.resolution,
+                                              config.resolution,
+                                              config.tiles,
+                                              config.tiles};
                     EXPECT_EQ(AreaSample::render(renderer, render_set, spec, scratch).grid(),
                               h.sample->grid());
                     ++exact_checked;
                 }
+                parent = child;
+                p = std::move(a);
             }
         }
     }
@@ -455,6 +343,7 @@ TEST(CandidateSet, InheritedSamplesGiveWhatFreshSamplingGives) {
         "in %zu of %zu ids\n",
         children, reused, exact_checked, refused, same_sets, symmetric, total);
     EXPECT_GT(reused, 0u);
+    EXPECT_GT(refused, 0u);
     EXPECT_GT(exact_checked, 0u);
     EXPECT_LE(double(symmetric), 0.05 * double(total));
 }
