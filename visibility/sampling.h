@@ -64,17 +64,17 @@ struct SamplingConfig {
     // S at the root: at most (2^S + 1)^2 samples of each kind on a side.
     // Paper Table 1 uses 6 with a GPU; 2 keeps a CPU build's renders per
     // cell near sixty while the measured false exclusion stays well below
-    // 0.5% (3 cuts it to a third for 2.7 times the renders).
+    // 0.5% (3 cuts it by more than half for 2.5 times the renders).
     int sample_depth = 2;
     // The least S any cell samples to: 0 still takes the four corners.
     int min_sample_depth = 0;
     // Cell levels per step down of S (3.3.2: no deeper than the parent).
-    // Falling every 6 levels gave four times the measured false exclusion
+    // Falling every 6 levels gave three times the measured false exclusion
     // (cells of depths 6..10 then sample shallower and coarser).
     int sample_depth_fall = 12;
     // Pixels per side of a sample at the root (a power of two, at least
-    // tiles, at most raster::kMaxViewportSize). 64 measured half of 32's
-    // false exclusion (small triangles fall between 32's pixels) for
+    // tiles, at most raster::kMaxViewportSize). 64 measured less than half of
+    // 32's false exclusion (small triangles fall between 32's pixels) for
     // twice the time; 128 halves it again for 2.5 times the time.
     int resolution = 64;
     // The least resolution (a power of two, at least tiles).
