@@ -192,7 +192,7 @@ TEST(CandidateSet, EverySampledCandidateHasARayOfTheCellThatHitsItFirst) {
     EXPECT_GE(double(agree), 0.95 * double(agree + explained));
 }
 
-TEST(CandidateSet, HoldsEveryBoxOverlapOfTheRenderSetAndNothingElseUnseen) {
+TEST(CandidateSet, HoldsEveryBoxOverlapAndSamplesEachExitSideByAQuadTree) {
     TestRng rng(102);
     SoftRenderer renderer;
     const NamedScene& s = test_scenes().front();
@@ -211,7 +211,33 @@ TEST(CandidateSet, HoldsEveryBoxOverlapOfTheRenderSetAndNothingElseUnseen) {
         EXPECT_EQ(std::adjacent_find(set.ids.begin(), set.ids.end()), set.ids.end());
         EXPECT_GT(set.stats.point_samples_taken, 0u);
         EXPECT_GT(set.stats.area_samples_taken, 0u);
-        EXPECT_EQ(set.samples.points.size() + set.samples.areas.size() > 0, true);
+        // Each side's quad-tree: distinct integer positions within the
+        // (2^S + 1)^2 its depth allows, the four corners among them.
+        const SamplingConfig config;
+        const int depth = cell_depth(cell);
+        EXPECT_LE(set.stats.max_sample_depth,
+                  std::max(config.point_depth_at(depth), config.area_depth_at(depth)));
+        for (const BoxSide side : cell.exit_sides()) {
+            const auto check = [&](const auto& held, const char* kind) {
+                std::vector<std::pair<int, int>> keys;
+                int level = -1;
+                for (const auto& h : held) {
+                    if (h.key.side != side) continue;
+                    keys.push_back({h.key.i, h.key.j});
+                    level = h.key.level;
+                }
+                ASSERT_GE(level, 0) << kind;
+                const int n = 1 << level;
+                EXPECT_LE(keys.size(), std::size_t((n + 1) * (n + 1))) << kind;
+                std::sort(keys.begin(), keys.end());
+                EXPECT_EQ(std::adjacent_find(keys.begin(), keys.end()), keys.end()) << kind;
+                for (const auto& corner : {std::pair{0, 0}, {n, 0}, {0, n}, {n, n}}) {
+                    EXPECT_TRUE(std::binary_search(keys.begin(), keys.end(), corner)) << kind;
+                }
+            };
+            check(set.samples.points, "point-samples");
+            check(set.samples.areas, "area-samples");
+        }
     }
 }
 
