@@ -24,3 +24,6 @@ if(embree_FOUND)
     target_compile_definitions(raster_bench PRIVATE RC5D_HAVE_EMBREE)
     target_link_libraries(raster_bench PRIVATE embree)
 endif()
+
+add_executable(visibility_bench visibility_bench.cpp)
+target_link_libraries(visibility_bench PRIVATE rc5d_bench_support rc5d_visibility)
