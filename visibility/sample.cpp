@@ -36,6 +36,71 @@ void check_tiling(int pixels, int tiles) {
     RC5D_CHECK_EQ(pixels % tiles, 0);
 }
 
+// Building a tile's list: its pixels in row-major order, as runs of one id
+// along each row, since a tile is mostly long spans of a few triangles or of
+// nothing. Sorted by (id, tile-local row-major index of the run's first
+// pixel), an id's runs lie together and start with its witness.
+struct PixelRun {
+    std::uint64_t key;  // id << 32 | index in the tile of the first pixel
+    std::uint32_t pixels;
+    static bool before(const PixelRun& a, const PixelRun& b) { return a.key < b.key; }
+};
+
+// Whether `count` ids from `ids` are all kNoItem (all ones, so their AND is
+// kNoItem only then). The loop has no early exit, so that the compiler
+// vectorises it.
+bool nothing_drawn(const std::uint32_t* ids, std::size_t count) {
+    static_assert(kNoItem == 0xFFFFFFFFu);
+    std::uint32_t all = kNoItem;
+    for (std::size_t k = 0; k < count; ++k) all &= ids[k];
+    return all == kNoItem;
+}
+
+// Appends the runs of `width` pixels from `row`, the first of which has
+// index `first` in its tile.
+void append_runs(const std::uint32_t* row, int width, std::uint32_t first,
+                 std::vector<PixelRun>& runs) {
+    // A row of one id is one run and a row of nothing none, told by a loop
+    // without early exits (which vectorises) before the scan.
+    std::uint32_t differ = 0;
+    for (int x = 0; x < width; ++x) differ |= row[x] ^ row[0];
+    if (differ == 0) {
+        if (row[0] != kNoItem)
+            runs.push_back({std::uint64_t(row[0]) << 32 | first, std::uint32_t(width)});
+        return;
+    }
+    for (int x = 0; x < width;) {
+        const std::uint32_t id = row[x];
+        int end = x + 1;
+        while (end < width && row[end] == id) ++end;
+        if (id != kNoItem) {
+            runs.push_back(
+                {std::uint64_t(id) << 32 | (first + std::uint32_t(x)), std::uint32_t(end - x)});
+        }
+        x = end;
+    }
+}
+
+// Appends the list of the tile whose first pixel is (x0, y0) from its runs
+// (which it sorts): per id, the pixels of its runs and its witness.
+void append_entries(std::vector<PixelRun>& runs, int x0, int y0, int tile_width,
+                    std::vector<SampleEntry>& entries) {
+    if (!std::is_sorted(runs.begin(), runs.end(), PixelRun::before)) {
+        std::sort(runs.begin(), runs.end(), PixelRun::before);
+    }
+    for (std::size_t k = 0; k < runs.size();) {
+        const std::uint32_t id = std::uint32_t(runs[k].key >> 32);
+        const int first = int(runs[k].key & 0xFFFFFFFFu);
+        std::uint32_t pixels = 0;
+        std::size_t end = k;
+        for (; end < runs.size() && std::uint32_t(runs[end].key >> 32) == id; ++end) {
+            pixels += runs[end].pixels;
+        }
+        entries.push_back({id, pixels, x0 + first % tile_width, y0 + first / tile_width});
+        k = end;
+    }
+}
+
 void count(RestrictionStats* stats, bool kept) {
     if (stats == nullptr) return;
     ++(kept ? stats->kept : stats->refused);
@@ -74,32 +139,25 @@ TileGrid::TileGrid(const raster::ItemBuffer& buffer, int tiles_x, int tiles_y,
     tile_height_ = buffer.height / tiles_y;
     offsets_.reserve(std::size_t(tiles_x) * std::size_t(tiles_y) + 1);
     offsets_.push_back(0);
-    // Per tile: (id, row-major index in the tile) sorted, so that each id's
-    // run starts with its witness.
-    std::vector<std::uint64_t> keys;
-    keys.reserve(std::size_t(tile_width_) * std::size_t(tile_height_));
+    // Per tile: the runs of its rows, sorted, give its list (PixelRun). A
+    // band of tiles where nothing was drawn, common in sparse views, is
+    // told by one pass over its pixels (contiguous, rows of the picture).
+    const std::size_t band = std::size_t(buffer.width) * std::size_t(tile_height_);
+    std::vector<PixelRun> runs;
     for (int ty = 0; ty < tiles_y; ++ty) {
+        const std::uint32_t* band_ids = buffer.ids.data() + std::size_t(ty) * band;
+        if (nothing_drawn(band_ids, band)) {
+            offsets_.insert(offsets_.end(), std::size_t(tiles_x), offsets_.back());
+            continue;
+        }
         for (int tx = 0; tx < tiles_x; ++tx) {
-            keys.clear();
+            runs.clear();
             for (int y = 0; y < tile_height_; ++y) {
-                for (int x = 0; x < tile_width_; ++x) {
-                    const std::uint32_t id =
-                        buffer.id_at(tx * tile_width_ + x, ty * tile_height_ + y);
-                    if (id == kNoItem) continue;
-                    keys.push_back(std::uint64_t(id) << 32 | std::uint64_t(y * tile_width_ + x));
-                }
+                append_runs(band_ids + std::size_t(y) * std::size_t(buffer.width) +
+                                std::size_t(tx * tile_width_),
+                            tile_width_, std::uint32_t(y * tile_width_), runs);
             }
-            std::sort(keys.begin(), keys.end());
-            for (std::size_t k = 0; k < keys.size();) {
-                const std::uint32_t id = std::uint32_t(keys[k] >> 32);
-                const int first = int(keys[k] & 0xFFFFFFFFu);
-                std::size_t end = k + 1;
-                while (end < keys.size() && std::uint32_t(keys[end] >> 32) == id) ++end;
-                entries_.push_back({id, std::uint32_t(end - k),
-                                    tx * tile_width_ + first % tile_width_,
-                                    ty * tile_height_ + first / tile_width_});
-                k = end;
-            }
+            append_entries(runs, tx * tile_width_, ty * tile_height_, tile_width_, entries_);
             offsets_.push_back(std::uint32_t(entries_.size()));
         }
     }
