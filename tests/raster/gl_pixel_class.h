@@ -111,10 +111,19 @@ public:
         TriangleAtPixel t;
         const double px = i + 0.5, py = j + 0.5;
         t.r = reversed_depth(id, px, py);
-        if (!std::isfinite(t.r)) return t;
-        const double gx = (reversed_depth(id, px + 1.0, py) - reversed_depth(id, px - 1.0, py)) / 2;
-        const double gy = (reversed_depth(id, px, py + 1.0) - reversed_depth(id, px, py - 1.0)) / 2;
-        const double gradient = std::hypot(gx, gy);
+        // A triangle edge-on to the line of sight (its plane parallel to
+        // it: an area-sample's direction along a wall) has no depth there,
+        // but its snap bound still counts: it projects to a segment, every
+        // pixel it covers lies on its edges.
+        const bool edge_on = !std::isfinite(t.r);
+        double gradient = 0.0;
+        if (!edge_on) {
+            const double gx =
+                (reversed_depth(id, px + 1.0, py) - reversed_depth(id, px - 1.0, py)) / 2;
+            const double gy =
+                (reversed_depth(id, px, py + 1.0) - reversed_depth(id, px, py - 1.0)) / 2;
+            gradient = std::hypot(gx, gy);
+        }
 
         const auto v = scene_.vertices(id);
         double vertex_r = 0.0, vertex_24 = 0.0, position = 0.0, big_r = 0.0;
@@ -162,6 +171,7 @@ public:
                                                 glm::length(window[2] - window[1])}));
         }
         t.snap = std::sqrt(2.0) / 512 + position;
+        if (edge_on) return t;
         const double evaluation = 4 * kFloatEps * (big_r + gradient * extent);
         const double sliver = area > 0.0 ? 16 * kFloatEps * big_r * extent * extent / area : 0.0;
         t.float_r = vertex_r + gradient * t.snap + evaluation + sliver;
