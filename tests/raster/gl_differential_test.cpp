@@ -404,6 +404,29 @@ TEST_F(GlDifferential, ClassifierNamesPlantedErrors) {
     EXPECT_EQ(close_32[PixelClass::kDefect] + close_32[PixelClass::kEdge], pixels);
 }
 
+// A triangle edge-on to the line of sight (its plane along the rays: an
+// area-sample looking along a wall) has no depth at a pixel, yet every pixel
+// it covers lies on its edges: 0.002 pixel from its segment is an edge, as
+// for any other triangle (1/256 pixel plus its float position bound).
+TEST_F(GlDifferential, ClassifierCallsAnEdgeOnTrianglesPixelsEdges) {
+    const float z = (5.5f + 0.002f) / 16;
+    const scene::Scene wall({{2, -1, z}, {3, -1, z}, {2, 2, z}}, {{0, 1, 2}}, "edge-on wall");
+    AreaSampleView a;  // rays along +X from the face x = 1 of the unit box
+    a.face = DirectionFace{0};
+    a.far = 10;
+    const View view = a.view(16, 16);
+    const DepthModel model(wall, view);
+    const rc5d::testing::PixelCheck edges(wall, view);
+    int row = 0;
+    for (int j = 1; j < 16; ++j) {
+        if (edges.edge_distance(0, 8, j) < edges.edge_distance(0, 8, row)) row = j;
+    }
+    EXPECT_NEAR(edges.edge_distance(0, 8, row), 0.002, 1e-4);
+    EXPECT_TRUE(std::isnan(model.at(0, 8, row).r));
+    EXPECT_EQ(classify(model, edges, GlDepth::k32f, kNoItem, 0, 8, row).kind, PixelClass::kEdge);
+    EXPECT_EQ(classify(model, edges, GlDepth::k32f, 0, kNoItem, 8, row).kind, PixelClass::kEdge);
+}
+
 // Two walls 2 units away, the nearer 4e-6 nearer, in a view whose near
 // plane is 1e-4 away: their classic window depths differ by 1e-10, far
 // below 24 bits, their reversed depths by 6e-6 relative, far above float's
