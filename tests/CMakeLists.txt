@@ -78,3 +78,8 @@ rc5d_add_test_binary(raster_differential_tests LABEL differential TIMEOUT 300 SO
     raster/comparison_test.cpp
     raster/gl_differential_test.cpp)
 target_link_libraries(raster_differential_tests PRIVATE rc5d_raster rc5d_tracer)
+
+# Candidate sets with SoftRenderer against the OpenGL backends.
+rc5d_add_test_binary(visibility_differential_tests LABEL differential TIMEOUT 300 SOURCES
+    visibility/backend_test.cpp)
+target_link_libraries(visibility_differential_tests PRIVATE rc5d_visibility)
