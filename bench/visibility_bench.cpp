@@ -13,12 +13,20 @@
 // that the bookkeeping leaves (above 0.5: it costs less than the render).
 // Every case checks its samples against plain renders of the same views
 // before it times them.
+//   candidate/ whole candidate sets (paper 3.3: visibility::candidate_set)
+//              of fresh cells at depths 0, 5 and 10 (random splits of the
+//              roots, a fixed seed, kCellsPerDepth cells cycled), the
+//              default SamplingConfig, the whole scene as render set; each
+//              case first checks its sets (non-empty, ascending, the same
+//              when computed again, and holding the first hit of nearly
+//              every one of a few exact BVH rays per cell).
 //
 //   build/release/bench/visibility_bench [--benchmark_filter=/rooms/point/1000/32]
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cstdlib>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -32,7 +40,9 @@
 #include "raster/soft_renderer.h"
 #include "scene/obj.h"
 #include "scene/rooms.h"
+#include "tracer/bvh.h"
 #include "visibility/sample.h"
+#include "visibility/sampling.h"
 
 namespace rc5d::bench {
 namespace {
@@ -339,6 +349,98 @@ void restrict_case(benchmark::State& state, Case c) {
     report(state);
 }
 
+// Candidate sets ---------------------------------------------------------------------------
+
+// Cells per depth, cycled while timing.
+constexpr int kCellsPerDepth = 4;
+// Exact BVH rays per cell for the check.
+constexpr int kCheckRays = 16;
+
+struct CandidateCase {
+    const BenchScene* scene;
+    int depth;
+};
+
+// A root cell split exactly `depth` times along random dimensions.
+Cell5D random_cell_at(const RootBox& root, int depth, Rng& rng) {
+    Cell5D c = Cell5D::root(DirectionFace{int(rng.below(6))}, root.lo, root.hi);
+    for (int k = 0; k < depth;) {
+        const Dim dim = Dim(rng.below(5));
+        if (!c.can_split(dim)) continue;
+        c = c.split(dim)[rng.below(2)];
+        ++k;
+    }
+    return c;
+}
+
+// A ray of the cell: origin uniform in the box, direction uniform over the
+// rectangle (as the tests' false exclusion).
+Ray random_ray(const Cell5D& c, Rng& rng) {
+    glm::dvec3 o;
+    for (int k = 0; k < 3; ++k) o[k] = rng.uniform(c.lo[k], c.hi[k]);
+    const glm::dvec3 d = c.face.direction(rng.uniform(c.u0, c.u1), rng.uniform(c.v0, c.v1));
+    return Ray{glm::vec3(o), glm::vec3(d)};
+}
+
+void candidate_case(benchmark::State& state, CandidateCase c) {
+    const scene::Scene& scene = c.scene->scene;
+    const RootBox& root = c.scene->root;
+    const visibility::SamplingConfig config;
+    std::vector<std::uint32_t> all(scene.triangle_count());
+    for (std::uint32_t i = 0; i < all.size(); ++i) all[i] = i;
+    Rng rng(std::uint64_t(1000 + c.depth));
+    std::vector<Cell5D> cells;
+    for (int k = 0; k < kCellsPerDepth; ++k) cells.push_back(random_cell_at(root, c.depth, rng));
+    raster::SoftRenderer renderer;
+    const auto set_of = [&](const Cell5D& cell) {
+        return visibility::candidate_set(scene, cell, all, {}, config, renderer, root.lo, root.hi);
+    };
+    // The check: sampling may miss what falls between pixels (false
+    // exclusion, well below 1% of rays at the defaults), so one ray in
+    // kCheckRays per cell may miss; more fails the case.
+    const tracer::Bvh bvh(scene);
+    std::size_t rays_hit = 0, rays_found = 0, candidates = 0, renders = 0;
+    for (const Cell5D& cell : cells) {
+        const visibility::CandidateSet set = set_of(cell);
+        if (set.ids.empty() || std::adjacent_find(set.ids.begin(), set.ids.end(),
+                                                  std::greater_equal<>()) != set.ids.end()) {
+            state.SkipWithError("a candidate set is empty or not strictly ascending");
+            return;
+        }
+        if (set_of(cell).ids != set.ids) {
+            state.SkipWithError("a candidate set changed when computed again");
+            return;
+        }
+        candidates += set.ids.size();
+        renders += set.stats.point_samples_taken + set.stats.area_samples_taken;
+        std::size_t hit = 0, found = 0;
+        for (int r = 0; r < kCheckRays; ++r) {
+            const tracer::Hit h = bvh.closest_hit(random_ray(cell, rng));
+            if (!h.hit()) continue;
+            ++hit;
+            found += std::binary_search(set.ids.begin(), set.ids.end(), h.id) ? 1 : 0;
+        }
+        if (found + 1 < hit) {
+            state.SkipWithError("a candidate set misses the first hits of several exact rays");
+            return;
+        }
+        rays_hit += hit;
+        rays_found += found;
+    }
+    std::size_t k = 0;
+    for (auto _ : state) {
+        const visibility::CandidateSet set = set_of(cells[k++ % cells.size()]);
+        benchmark::DoNotOptimize(set.ids.data());
+    }
+    state.counters["sets/s"] =
+        benchmark::Counter(1.0, benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["s/set"] = benchmark::Counter(
+        1.0, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+    state.counters["candidates"] = double(candidates) / double(cells.size());
+    state.counters["renders"] = double(renders) / double(cells.size());
+    state.counters["rays_found"] = rays_hit ? double(rays_found) / double(rays_hit) : 1.0;
+}
+
 }  // namespace
 }  // namespace rc5d::bench
 
@@ -373,6 +475,15 @@ int main(int argc, char** argv) {
                 add("sample" + area, sample_case<AreaKind>, c);
                 add("restrict" + area, restrict_case<AreaKind>, c);
             }
+        }
+    }
+    for (const auto& s : scenes) {
+        for (const int depth : {0, 5, 10}) {
+            auto* b = benchmark::RegisterBenchmark(
+                ("candidate/" + s->name + "/depth" + std::to_string(depth)).c_str(), candidate_case,
+                CandidateCase{s.get(), depth});
+            b->Unit(benchmark::kMillisecond);
+            if (fixed_iterations > 0) b->Iterations(fixed_iterations);
         }
     }
     RatioReporter reporter("samples/s", "render");
