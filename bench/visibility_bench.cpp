@@ -12,16 +12,20 @@
 // The ratio sample/render printed at the end is the share of a sample's rate
 // that the bookkeeping leaves (above 0.5: it costs less than the render).
 // Every case checks its samples against plain renders of the same views
-// before it times them.
+// before it times them. Beside them:
 //   candidate/ whole candidate sets (paper 3.3: visibility::candidate_set)
 //              of fresh cells at depths 0, 5 and 10 (random splits of the
 //              roots, a fixed seed, kCellsPerDepth cells cycled), the
 //              default SamplingConfig, the whole scene as render set; each
 //              case first checks its sets (non-empty, ascending, the same
 //              when computed again, and holding the first hit of nearly
-//              every one of a few exact BVH rays per cell).
+//              every one of a few exact BVH rays per cell). sets/s and
+//              s/set come from CPU time (one thread); renders: samples
+//              rendered per set; candidates: per set; rays_found: the
+//              share of the check's rays whose first hit is in the set.
 //
 //   build/release/bench/visibility_bench [--benchmark_filter=/rooms/point/1000/32]
+//   build/release/bench/visibility_bench --benchmark_filter='candidate/'
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
