@@ -70,6 +70,32 @@ double off_parallel(double x, double lo, double hi, bool high) {
     return high ? std::min(kParallelInset, hi * 0.5) : -std::min(kParallelInset, -lo * 0.5);
 }
 
+// The addresses of the above: positions, the clamp and the inset in integers.
+
+// Position k of 2^depth equal steps over `d` (tile_bound's point).
+DyadicPoint dyadic_position(DyadicInterval d, int depth, int k) {
+    return dyadic_point(d.level + std::uint32_t(depth), (d.index << depth) + std::uint64_t(k));
+}
+
+// directions_through's clamp of one direction coordinate: only a root's
+// [-1, 1] straddles 0 (every other dyadic interval has 0 outside or at an
+// end), and the clamp keeps its half [0, 1] or [-1, 0].
+DyadicInterval dyadic_through(DyadicInterval d, bool across, bool high) {
+    if (across && d.level == 0) return {1, high ? 1u : 0u};
+    return d;
+}
+
+// off_parallel's inset: 0 on a side across the coordinate (0 is (1, 1) in
+// [-1, 1]) lies at the lower (high side) or upper end of a range [0, 2^(1-L)]
+// or [-2^(1-L), 0] of level L, and moves to ±min(2^-12, 2^-L) = ±2^-m,
+// m = max(12, L), whose address in [-1, 1] is (m + 1, 2^m ± 1).
+static_assert(kParallelInset == 0x1p-12);
+DyadicPoint dyadic_off_parallel(DyadicPoint x, DyadicInterval range, bool high) {
+    if (x != DyadicPoint{1, 1}) return x;
+    const std::uint32_t m = std::max(12u, range.level);
+    return {m + 1, high ? (std::uint64_t{1} << m) + 1 : (std::uint64_t{1} << m) - 1};
+}
+
 // The quad-tree over one surface ------------------------------------------------------
 
 template <typename Sample>
@@ -175,6 +201,14 @@ public:
         spec.origin[q] = tile_bound(cell_.lo[q], cell_.hi[q], j, 1 << depth);
         const std::array<double, 4> k = key(spec.origin);
         if (const auto it = taken_points_.find(k); it != taken_points_.end()) return it->second;
+        PointSampleAddress address;
+        address.origin[std::size_t(n)] =
+            side.high ? dyadic_point(cell_.address[n].level, cell_.address[n].index + 1)
+                      : dyadic_point(cell_.address[n].level, cell_.address[n].index);
+        address.origin[std::size_t(p)] = dyadic_position(cell_.address[p], depth, i);
+        address.origin[std::size_t(q)] = dyadic_position(cell_.address[q], depth, j);
+        address.u = cell_.address[int(Dim::kU)];
+        address.v = cell_.address[int(Dim::kV)];
         std::shared_ptr<const PointSample> sample;
         if (const auto it = inherited_points_.find(k); it != inherited_points_.end()) {
             sample = it->second;
@@ -189,7 +223,7 @@ public:
             spec.root_hi = root_hi_;
             spec.width = spec.height = resolution_;
             spec.tiles_u = spec.tiles_v = config_.tiles;
-            sample = source_.point(spec);
+            sample = source_.point(spec, address);
             ++stats_.point_samples_taken;
         }
         taken_points_.emplace(k, sample);
@@ -200,8 +234,10 @@ public:
         const DirectionRange r = directions_through(cell_, side);
         double u = tile_bound(r.u0, r.u1, i, 1 << depth);
         double v = tile_bound(r.v0, r.v1, j, 1 << depth);
-        if (side.axis == cell_.face.u_axis()) u = off_parallel(u, r.u0, r.u1, side.high);
-        if (side.axis == cell_.face.v_axis()) v = off_parallel(v, r.v0, r.v1, side.high);
+        const bool across_u = side.axis == cell_.face.u_axis();
+        const bool across_v = side.axis == cell_.face.v_axis();
+        if (across_u) u = off_parallel(u, r.u0, r.u1, side.high);
+        if (across_v) v = off_parallel(v, r.v0, r.v1, side.high);
         if (const auto it = inherited_areas_.find(area_key(side, u, v));
             it != inherited_areas_.end()) {
             ++stats_.area_samples_reused;
@@ -218,8 +254,16 @@ public:
         spec.root_hi = root_hi_;
         spec.width = spec.height = resolution_;
         spec.tiles_x = spec.tiles_y = config_.tiles;
+        AreaSampleAddress address;
+        for (int k = 0; k < 3; ++k) address.box[std::size_t(k)] = cell_.address[k];
+        const DyadicInterval du = dyadic_through(cell_.address[int(Dim::kU)], across_u, side.high);
+        const DyadicInterval dv = dyadic_through(cell_.address[int(Dim::kV)], across_v, side.high);
+        address.u = dyadic_position(du, depth, i);
+        address.v = dyadic_position(dv, depth, j);
+        if (across_u) address.u = dyadic_off_parallel(address.u, du, side.high);
+        if (across_v) address.v = dyadic_off_parallel(address.v, dv, side.high);
         ++stats_.area_samples_taken;
-        return source_.area(spec);
+        return source_.area(spec, address);
     }
 
 private:
@@ -271,6 +315,16 @@ void collect_witnesses(const Sample& sample, bool area, std::uint32_t index, std
 }
 
 }  // namespace
+
+// Addresses ---------------------------------------------------------------------
+
+DyadicPoint dyadic_point(std::uint32_t level, std::uint64_t index) {
+    while (level > 0 && index % 2 == 0) {
+        index /= 2;
+        --level;
+    }
+    return {level, index};
+}
 
 // Configuration -----------------------------------------------------------------
 
@@ -345,6 +399,8 @@ InheritedSamples inherit(const CellSamples& parent, const Cell5D& child) {
         } else if (auto r =
                        s.restricted(child.u0, child.u1, child.v0, child.v1, &out.restriction)) {
             out.points.push_back(std::make_shared<const PointSample>(std::move(*r)));
+        } else {
+            ++out.angular_refusals;
         }
     }
     for (const HeldAreaSample& held : parent.areas) {
@@ -366,6 +422,8 @@ InheritedSamples inherit(const CellSamples& parent, const Cell5D& child) {
             out.areas.push_back(held.sample);
         } else if (auto r = s.restricted(child.lo, child.hi, &out.restriction)) {
             out.areas.push_back(std::make_shared<const AreaSample>(std::move(*r)));
+        } else {
+            ++out.spatial_refusals;
         }
     }
     return out;
@@ -373,12 +431,14 @@ InheritedSamples inherit(const CellSamples& parent, const Cell5D& child) {
 
 // Sources -------------------------------------------------------------------------------
 
-std::shared_ptr<const PointSample> RenderingSampleSource::point(const PointSampleSpec& spec) {
+std::shared_ptr<const PointSample> RenderingSampleSource::point(const PointSampleSpec& spec,
+                                                                const PointSampleAddress&) {
     return std::make_shared<const PointSample>(
         PointSample::render(renderer_, items_, spec, scratch_));
 }
 
-std::shared_ptr<const AreaSample> RenderingSampleSource::area(const AreaSampleSpec& spec) {
+std::shared_ptr<const AreaSample> RenderingSampleSource::area(const AreaSampleSpec& spec,
+                                                              const AreaSampleAddress&) {
     return std::make_shared<const AreaSample>(
         AreaSample::render(renderer_, items_, spec, scratch_));
 }

@@ -23,6 +23,7 @@
 // R' with V ⊆ R' ⊆ R).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -149,22 +150,57 @@ struct CellSamples {
 struct InheritedSamples {
     std::vector<std::shared_ptr<const PointSample>> points;
     std::vector<std::shared_ptr<const AreaSample>> areas;
-    RestrictionStats restriction;
+    RestrictionStats restriction;  // both kinds
+    // Of restriction.refused: point-samples an angular split cut (3.3.1) and
+    // area-samples a spatial split cut (3.3.2), each a render the child may
+    // have to make again.
+    std::size_t angular_refusals = 0, spatial_refusals = 0;
 };
 
 // A function of the parent's samples and the child's bounds only.
 [[nodiscard]] InheritedSamples inherit(const CellSamples& parent, const Cell5D& child);
 
+// Sample addresses ----------------------------------------------------------------------
+
+// A point of a root's interval after `level` midpoint splits: root_lo +
+// index * (root width) / 2^level, 0 <= index <= 2^level, in lowest terms
+// (index odd, or level 0), so that one point has one address whichever
+// cell's quad-tree reached it. Its double value is a function of the
+// address alone: every bound and quad-tree position is made by the same
+// midpoints (Cell5D::split, tile_bound) from the root's bounds.
+struct DyadicPoint {
+    std::uint32_t level = 0;
+    std::uint64_t index = 0;
+    friend constexpr bool operator==(DyadicPoint, DyadicPoint) = default;
+};
+// (level, index) in lowest terms.
+[[nodiscard]] DyadicPoint dyadic_point(std::uint32_t level, std::uint64_t index);
+
+// The integer twins of a sample spec's coordinates, so that a cache keys
+// samples without floating point (DESIGN.md, Conventions: dyadic bounds let
+// samples be found again).
+struct PointSampleAddress {
+    std::array<DyadicPoint, 3> origin{};
+    DyadicInterval u, v;  // the direction rectangle: the cell's
+};
+struct AreaSampleAddress {
+    std::array<DyadicInterval, 3> box{};  // the cell's origin box
+    DyadicPoint u, v;                     // the direction, after the parallel inset
+};
+
 // Where samples come from ---------------------------------------------------------------
 
 // One place every sample request goes through, so that a cache can sit
 // behind it (paper 3.2.3). Implementations must return what a render of the
-// spec with the render set would (see the header comment).
+// spec with the render set would (see the header comment). The address is
+// the spec's coordinates in integers; a spec's floats follow from it.
 class SampleSource {
 public:
     virtual ~SampleSource() = default;
-    [[nodiscard]] virtual std::shared_ptr<const PointSample> point(const PointSampleSpec& spec) = 0;
-    [[nodiscard]] virtual std::shared_ptr<const AreaSample> area(const AreaSampleSpec& spec) = 0;
+    [[nodiscard]] virtual std::shared_ptr<const PointSample> point(
+        const PointSampleSpec& spec, const PointSampleAddress& address) = 0;
+    [[nodiscard]] virtual std::shared_ptr<const AreaSample> area(
+        const AreaSampleSpec& spec, const AreaSampleAddress& address) = 0;
 };
 
 // Renders every request with one renderer and one item set; not shared
@@ -173,8 +209,10 @@ class RenderingSampleSource final : public SampleSource {
 public:
     RenderingSampleSource(raster::Renderer& renderer, const raster::ItemSet& items)
         : renderer_(renderer), items_(items) {}
-    [[nodiscard]] std::shared_ptr<const PointSample> point(const PointSampleSpec& spec) override;
-    [[nodiscard]] std::shared_ptr<const AreaSample> area(const AreaSampleSpec& spec) override;
+    [[nodiscard]] std::shared_ptr<const PointSample> point(const PointSampleSpec& spec,
+                                                           const PointSampleAddress&) override;
+    [[nodiscard]] std::shared_ptr<const AreaSample> area(const AreaSampleSpec& spec,
+                                                         const AreaSampleAddress&) override;
 
 private:
     raster::Renderer& renderer_;
