@@ -4,5 +4,6 @@
 add_library(rc5d_visibility
     box_overlap.cpp
     sample.cpp
+    sample_cache.cpp
     sampling.cpp)
 target_link_libraries(rc5d_visibility PUBLIC rc5d_raster rc5d_tracer)
