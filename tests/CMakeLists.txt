@@ -53,6 +53,7 @@ target_link_libraries(tracer_tests PRIVATE rc5d_tracer PkgConfig::XXHASH)
 rc5d_add_test_binary(visibility_tests LABEL unit TIMEOUT 180 SOURCES
     visibility/box_overlap_test.cpp
     visibility/candidate_set_test.cpp
+    visibility/sample_cache_test.cpp
     visibility/sample_test.cpp)
 target_link_libraries(visibility_tests PRIVATE rc5d_visibility)
 
