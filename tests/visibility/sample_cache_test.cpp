@@ -60,11 +60,13 @@ Digest digest(const CandidateSet& set) {
 // by level on `threads` threads, every cell's samples through `cache`. A
 // level's Holds are released once the next level has inherited from them,
 // the last level's at once (leaves), or all at the end. Returns each cell's
-// digest, in tree order.
+// digest, in tree order; `inherited_reuse` counts the samples cells took
+// from their parents (inherit(), not the cache).
 enum class Release { kAfterChildren, kAtTheEnd };
 
 std::vector<Digest> run_tree(const NamedScene& s, SampleCache& cache, int depth, int threads,
-                             int seed = 0, Release release = Release::kAfterChildren) {
+                             int seed = 0, Release release = Release::kAfterChildren,
+                             std::size_t* inherited_reuse = nullptr) {
     const RootBox root = root_box(s.scene);
     std::vector<TreeCell> tree;
     tree.push_back({Cell5D::root(DirectionFace{0}, root.lo, root.hi), 0, 0, {}, {}});
@@ -104,6 +106,11 @@ std::vector<Digest> run_tree(const NamedScene& s, SampleCache& cache, int depth,
         level_end = tree.size();
     }
     for (TreeCell& c : tree) c.hold.release();
+    if (inherited_reuse != nullptr) {
+        for (const TreeCell& c : tree) {
+            *inherited_reuse += c.set.stats.point_samples_reused + c.set.stats.area_samples_reused;
+        }
+    }
     std::vector<Digest> out;
     for (const TreeCell& c : tree) out.push_back(digest(c.set));
     return out;
@@ -125,11 +132,13 @@ TEST(SampleCache, FreesEveryByteWhenTheTreesCellsAreDone) {
     const RootBox root = root_box(rooms().scene);
     for (const Release release : {Release::kAfterChildren, Release::kAtTheEnd}) {
         SampleCache cache(root.lo, root.hi);
-        const std::vector<Digest> sets = run_tree(rooms(), cache, 5, 1, 0, release);
+        std::size_t inherited = 0;
+        const std::vector<Digest> sets = run_tree(rooms(), cache, 6, 1, 0, release, &inherited);
         const SampleCacheStats st = cache.stats();
+        std::printf("%zu samples inherited from parents besides the cache's requests\n", inherited);
         print_stats(release == Release::kAfterChildren
-                        ? "rooms, depth 5, cells released when their children are done"
-                        : "rooms, depth 5, every cell held to the end",
+                        ? "rooms, depth 6, cells released when their children are done"
+                        : "rooms, depth 6, every cell held to the end",
                     sets.size(), st);
         EXPECT_GT(st.peak_bytes, 0u);
         EXPECT_GT(st.hits_within_branch + st.hits_across_branches, 0u);
