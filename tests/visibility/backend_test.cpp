@@ -75,14 +75,16 @@ public:
     RecordingSource(Renderer& renderer, const ItemSet& items)
         : renderer_(renderer), items_(items) {}
 
-    [[nodiscard]] std::shared_ptr<const PointSample> point(const PointSampleSpec& spec) override {
+    [[nodiscard]] std::shared_ptr<const PointSample> point(const PointSampleSpec& spec,
+                                                           const PointSampleAddress&) override {
         auto s = std::make_shared<const PointSample>(
             PointSample::render(renderer_, items_, spec, scratch_));
         renders_[s.get()] = {s->view().view(spec.width, spec.height), scratch_};
         keep_.push_back(s);
         return s;
     }
-    [[nodiscard]] std::shared_ptr<const AreaSample> area(const AreaSampleSpec& spec) override {
+    [[nodiscard]] std::shared_ptr<const AreaSample> area(const AreaSampleSpec& spec,
+                                                         const AreaSampleAddress&) override {
         auto s = std::make_shared<const AreaSample>(
             AreaSample::render(renderer_, items_, spec, scratch_));
         renders_[s.get()] = {s->view().view(spec.width, spec.height), scratch_};
