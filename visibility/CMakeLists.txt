@@ -3,6 +3,7 @@
 # and what point- and area-samples of its exit faces see.
 add_library(rc5d_visibility
     box_overlap.cpp
+    root_box.cpp
     sample.cpp
     sampling.cpp)
 target_link_libraries(rc5d_visibility PUBLIC rc5d_raster rc5d_tracer)

@@ -15,6 +15,7 @@
 #include "scene/rooms.h"
 #include "test_support.h"
 #include "tracer/bvh.h"
+#include "visibility/root_box.h"
 #include "visibility/sampling.h"
 
 namespace rc5d::visibility::testing {
@@ -56,15 +57,9 @@ inline const std::vector<NamedScene>& test_scenes() {
     return scenes;
 }
 
-struct RootBox {
-    glm::dvec3 lo, hi;
-};
-
-// The scene's bounds grown as the 5D tree's roots are (DESIGN.md).
-inline RootBox root_box(const scene::Scene& s) {
-    const glm::dvec3 margin = 1e-3 * glm::dvec3(s.bounds().extent()) + 1e-6;
-    return {glm::dvec3(s.bounds().lo) - margin, glm::dvec3(s.bounds().hi) + margin};
-}
+// The 5D tree's root box (DESIGN.md).
+using visibility::root_box;
+using visibility::RootBox;
 
 // A root cell halved `splits` times along random dimensions (Cell5D::split).
 inline Cell5D random_cell(const RootBox& root, TestRng& rng, int splits) {

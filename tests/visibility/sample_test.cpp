@@ -27,6 +27,7 @@
 #include "test_support.h"
 #include "tracer/bvh.h"
 #include "tracer/nearest_hit.h"
+#include "visibility/root_box.h"
 
 namespace rc5d::visibility {
 namespace {
@@ -58,16 +59,6 @@ const std::vector<NamedScene>& test_scenes() {
         return out;
     }();
     return scenes;
-}
-
-struct RootBox {
-    glm::dvec3 lo, hi;
-};
-
-// The scene's bounds grown as the 5D tree's roots are (DESIGN.md).
-RootBox root_box(const scene::Scene& s) {
-    const glm::dvec3 margin = 1e-3 * glm::dvec3(s.bounds().extent()) + 1e-6;
-    return {glm::dvec3(s.bounds().lo) - margin, glm::dvec3(s.bounds().hi) + margin};
 }
 
 // A root cell halved `splits` times along random dimensions (Cell5D::split).
