@@ -34,6 +34,33 @@ glm::dvec3 parse_vec3(std::string_view text, std::string_view option) {
     return {v[0], v[1], v[2]};
 }
 
+std::vector<double> parse_numbers(std::string_view text, std::string_view option, std::size_t count,
+                                  std::string_view form) {
+    static constexpr const char* kWords[] = {"no", "one", "two", "three", "four", "five", "six"};
+    const std::string how_many = count < std::size(kWords) ? kWords[count] : std::to_string(count);
+    const std::string expected =
+        "expected " + how_many + " numbers " + std::string(form) + ", not " + text::quote(text);
+    std::vector<double> values;
+    std::size_t start = 0;
+    while (true) {
+        const std::size_t comma = text.find(',', start);
+        const std::string_view part =
+            text.substr(start, comma == text.npos ? text.npos : comma - start);
+        if (values.size() == count) throw_bad_input(option, expected);
+        const std::optional<double> value = text::parse_double(part);
+        if (!value && part.empty()) throw_bad_input(option, expected);
+        if (!value || !std::isfinite(*value)) {
+            throw_bad_input(
+                option, text::quote(part) + " in " + text::quote(text) + " is not a finite number");
+        }
+        values.push_back(*value);
+        if (comma == text.npos) break;
+        start = comma + 1;
+    }
+    if (values.size() != count) throw_bad_input(option, expected);
+    return values;
+}
+
 CLI::Validator decimal_in(std::uint64_t lo, std::uint64_t hi) {
     const std::string range = std::to_string(lo) + ".." + std::to_string(hi);
     return CLI::Validator(

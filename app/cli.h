@@ -19,6 +19,10 @@ namespace rc5d::app {
 
 // "x,y,z" as three finite numbers; throws kBadInput naming `option`.
 [[nodiscard]] glm::dvec3 parse_vec3(std::string_view text, std::string_view option);
+// "a,b,..." as exactly `count` finite numbers, `form` naming them
+// ("x0,y0,z0,x1,y1,z1"); throws kBadInput naming `option`.
+[[nodiscard]] std::vector<double> parse_numbers(std::string_view text, std::string_view option,
+                                                std::size_t count, std::string_view form);
 // A CLI11 transform for an integer option: decimal digits (a leading '+'
 // allowed), within [lo, hi], rewritten without leading zeros. CLI11 alone
 // reads "010" as octal 8 and "0x8" as hex, and wraps "-1" to 2^64 - 1 for
@@ -71,5 +75,6 @@ struct Subcommand {
 };
 Subcommand add_render_command(CLI::App& app);
 Subcommand add_gen_command(CLI::App& app);
+Subcommand add_cell_command(CLI::App& app);
 
 }  // namespace rc5d::app

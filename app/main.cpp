@@ -40,6 +40,7 @@ int run(int argc, char** argv) {
     app.require_subcommand(1);
     app.set_version_flag("--version", std::string("rc5d-cpu ") + rc5d::kVersionString);
     std::vector<rc5d::app::Subcommand> commands = {rc5d::app::add_render_command(app),
+                                                   rc5d::app::add_cell_command(app),
                                                    rc5d::app::add_gen_command(app)};
     std::string chosen = "rc5d-cpu";
     try {

@@ -13,12 +13,21 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
+#include <numeric>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include <glm/vec3.hpp>
+#include <nlohmann/json.hpp>
+
+#include "raster/soft_renderer.h"
+#include "scene/obj.h"
 #include "test_support.h"
+#include "visibility/box_overlap.h"
+#include "visibility/root_box.h"
+#include "visibility/sampling.h"
 
 namespace {
 
@@ -658,3 +667,260 @@ TEST_F(Cli, AnOutputFolderThatTakesNoFilesIsBadUsage) {
 }
 
 }  // namespace
+
+// The cell command -------------------------------------------------------------------
+
+namespace {
+
+using rc5d::visibility::RootBox;
+
+std::string exact(double x) {
+    char text[40];
+    std::snprintf(text, sizeof text, "%.17g", x);
+    return text;
+}
+
+// A box inside the scene's root box: the fractions [a, b] of its extent on
+// every axis, written so that it reads back bit for bit.
+std::string box_arg(const RootBox& root, double a, double b, glm::dvec3* lo = nullptr,
+                    glm::dvec3* hi = nullptr) {
+    glm::dvec3 l, h;
+    std::string text;
+    for (int k = 0; k < 3; ++k) {
+        l[k] = root.lo[k] + a * (root.hi[k] - root.lo[k]);
+        h[k] = root.lo[k] + b * (root.hi[k] - root.lo[k]);
+    }
+    for (int k = 0; k < 3; ++k) text += exact(l[k]) + ",";
+    for (int k = 0; k < 3; ++k) text += exact(h[k]) + (k < 2 ? "," : "");
+    if (lo != nullptr) *lo = l;
+    if (hi != nullptr) *hi = h;
+    return text;
+}
+
+// The width and height in a PNG's IHDR chunk.
+std::pair<std::uint32_t, std::uint32_t> png_size(const std::string& png) {
+    const auto be32 = [&](std::size_t at) {
+        return std::uint32_t(std::uint8_t(png[at])) << 24 |
+               std::uint32_t(std::uint8_t(png[at + 1])) << 16 |
+               std::uint32_t(std::uint8_t(png[at + 2])) << 8 |
+               std::uint32_t(std::uint8_t(png[at + 3]));
+    };
+    if (png.size() < 24 || png.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0 ||
+        png.compare(12, 4, "IHDR") != 0) {
+        return {0, 0};
+    }
+    return {be32(16), be32(20)};
+}
+
+}  // namespace
+
+TEST_F(Cli, CellJsonIsTheLibrarysCandidateSetOfTheSameCell) {
+    const rc5d::scene::Scene scene = rc5d::scene::load_obj(scene_);
+    const RootBox root = rc5d::visibility::root_box(scene);
+    glm::dvec3 lo, hi;
+    // A corner of the scene: walls and floor in the box, and rooms beyond it.
+    const std::string box = box_arg(root, 0.02, 0.3, &lo, &hi);
+    const RunResult r = run({"cell", scene_, "--face", "-Y", "--box", box, "--uv", "-0.5,0.25,-1,1",
+                             "--resolution", "32", "--json"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+
+    rc5d::Cell5D cell = rc5d::Cell5D::root(rc5d::DirectionFace{3}, root.lo, root.hi);
+    cell.lo = lo;
+    cell.hi = hi;
+    cell.u0 = -0.5;
+    cell.u1 = 0.25;
+    cell.v0 = -1.0;
+    cell.v1 = 1.0;
+    rc5d::visibility::SamplingConfig config;
+    config.resolution = 32;
+    std::vector<std::uint32_t> all(scene.triangle_count());
+    std::iota(all.begin(), all.end(), 0u);
+    rc5d::raster::SoftRenderer renderer;
+    const rc5d::visibility::CandidateSet set =
+        rc5d::visibility::candidate_set(scene, cell, all, {}, config, renderer, root.lo, root.hi);
+
+    const std::vector<std::uint32_t> ids = j.at("candidates").get<std::vector<std::uint32_t>>();
+    EXPECT_EQ(ids, set.ids);
+    EXPECT_TRUE(std::is_sorted(ids.begin(), ids.end()));
+    EXPECT_GT(ids.size(), 0u);
+    EXPECT_EQ(j.at("samples").at("point").get<std::size_t>(), set.stats.point_samples_taken);
+    EXPECT_EQ(j.at("samples").at("area").get<std::size_t>(), set.stats.area_samples_taken);
+    EXPECT_GT(j.at("samples").at("point").get<std::size_t>(), 0u);
+    EXPECT_GT(j.at("samples").at("area").get<std::size_t>(), 0u);
+    EXPECT_GE(j.at("seconds").get<double>(), 0.0);
+    // box_overlap by brute force over the candidates.
+    std::size_t overlapping = 0;
+    for (const std::uint32_t id : ids) {
+        const auto v = scene.vertices(id);
+        overlapping += rc5d::visibility::triangle_overlaps_box(v[0], v[1], v[2], lo, hi);
+    }
+    EXPECT_EQ(j.at("box_overlap").get<std::size_t>(), overlapping);
+    EXPECT_GT(overlapping, 0u);
+    EXPECT_LT(overlapping, ids.size());
+    // The parameters are there, sampling included.
+    EXPECT_EQ(j.at("parameters").at("face"), "-Y");
+    EXPECT_EQ(j.at("parameters").at("sampling").at("resolution"), 32);
+    EXPECT_EQ(j.at("parameters").at("sampling").at("sample_depth"), config.sample_depth);
+    // The face by number is the same cell; the text report says the same.
+    const RunResult by_number = run({"cell", scene_, "--face", "3", "--box", box, "--uv",
+                                     "-0.5,0.25,-1,1", "--resolution", "32", "--json"});
+    ASSERT_EQ(by_number.exit_code, 0) << by_number.err;
+    EXPECT_EQ(nlohmann::json::parse(by_number.out).at("candidates"), j.at("candidates"));
+    const RunResult text = run({"cell", scene_, "--face", "-Y", "--box", box, "--uv",
+                                "-0.5,0.25,-1,1", "--resolution", "32"});
+    ASSERT_EQ(text.exit_code, 0) << text.err;
+    EXPECT_NE(text.out.find("candidates: " + std::to_string(ids.size()) + " (" +
+                            std::to_string(overlapping) + " overlap the box"),
+              std::string::npos)
+        << text.out;
+    EXPECT_NE(text.out.find("samples: " + std::to_string(set.stats.point_samples_taken) +
+                            " point, " + std::to_string(set.stats.area_samples_taken) + " area"),
+              std::string::npos)
+        << text.out;
+}
+
+TEST_F(Cli, CellBadInputNamesTheOption) {
+    const RootBox root = rc5d::visibility::root_box(rc5d::scene::load_obj(scene_));
+    const std::string box = box_arg(root, 0.25, 0.5);
+    const auto cell = [&](std::vector<std::string> extra) {
+        std::vector<std::string> args = {"cell",  scene_, "--face", "+X",
+                                         "--box", box,    "--uv",   "-1,1,-1,1"};
+        // A later --face, --box or --uv replaces the default one above.
+        for (std::size_t k = 0; k + 1 < extra.size(); k += 2) {
+            const auto it = std::find(args.begin(), args.end(), extra[k]);
+            if (it != args.end()) {
+                *(it + 1) = extra[k + 1];
+            } else {
+                args.push_back(extra[k]);
+                args.push_back(extra[k + 1]);
+            }
+        }
+        if (extra.size() % 2 == 1) args.push_back(extra.back());
+        return run(args);
+    };
+    const std::string sheet = dir_ / "sheet.png";
+    const std::vector<std::pair<std::vector<std::string>, std::vector<std::string>>> cases = {
+        {{"--face", "+W"}, {"--face", "'+W'", "+X"}},
+        {{"--face", "6"}, {"--face", "'6'"}},
+        {{"--box", "0,0,0,1,1"}, {"--box", "six numbers"}},
+        {{"--box", "0,0,0,1,1,1,1"}, {"--box", "six numbers"}},
+        {{"--box", "0,0,nan,1,1,1"}, {"--box", "'nan'", "finite"}},
+        {{"--box", "0,0,,1,1,1"}, {"--box", "six numbers"}},
+        {{"--box", "1,0,0,0,1,1"}, {"--box", "inverted along x"}},
+        {{"--box", "0,2,0,1,2,1"}, {"--box", "no extent along y"}},
+        {{"--box", box_arg(root, -0.5, 0.5)}, {"--box", "inside the scene's root box"}},
+        {{"--box", box_arg(root, 0.5, 1.5)}, {"--box", "inside the scene's root box"}},
+        {{"--uv", "-1,1,-1"}, {"--uv", "four numbers"}},
+        {{"--uv", "-1.5,1,-1,1"}, {"--uv", "[-1, 1]", "-1.5"}},
+        {{"--uv", "0.5,0.25,-1,1"}, {"--uv", "u0 = 0.5", "below u1"}},
+        {{"--uv", "-1,1,0,0"}, {"--uv", "v0 = 0", "below v1"}},
+        {{"--backend", "vulkan"}, {"--backend", "'vulkan'"}},
+        {{"--gl-depth", "24"}, {"--gl-depth", "egl"}},
+        {{"--sample-depth", "11"}, {"--sample-depth", "0..10", "not 11"}},
+        {{"--sample-depth", "-1"}, {"--sample-depth"}},
+        {{"--min-sample-depth", "3"}, {"--min-sample-depth", "--sample-depth", "not 3"}},
+        {{"--sample-depth-fall", "0"}, {"--sample-depth-fall", "at least 1"}},
+        {{"--resolution", "48"}, {"--resolution", "power of two", "--tiles", "not 48"}},
+        {{"--resolution", "8192"}, {"--resolution", "4096"}},
+        {{"--min-resolution", "128"}, {"--min-resolution", "--resolution", "not 128"}},
+        {{"--resolution-fall", "0"}, {"--resolution-fall", "at least 1"}},
+        {{"--tiles", "3"}, {"--tiles", "power of two", "not 3"}},
+        {{"--error-threshold", "1.5"}, {"--error-threshold", "[0, 1]", "not 1.5"}},
+        {{"--error-threshold", "abc"}, {"--error-threshold", "'abc'", "finite number"}},
+        {{"--point-depth", "x"}, {"--point-depth", "'x'"}},
+        {{"--minor-depth-drop", "0x1"}, {"--minor-depth-drop"}},
+        {{"--sheet", (dir_ / "nowhere" / "s.png").string()}, {"--sheet", "nowhere", "not exist"}},
+        {{"--sheet", scene_}, {"--sheet", "overwrite the scene"}},
+    };
+    for (const auto& [extra, needles] : cases) {
+        SCOPED_TRACE(extra.front() + " " + extra.back());
+        const RunResult r = cell(extra);
+        expect_failure(r, 2, std::initializer_list<std::string>{});
+        for (const std::string& n : needles) {
+            EXPECT_NE(r.err.find(n), std::string::npos) << "stderr \"" << r.err << "\" lacks " << n;
+        }
+        expect_our_voice(r);
+    }
+    // Missing options are named too.
+    expect_failure(run({"cell", scene_, "--box", box, "--uv", "-1,1,-1,1"}), 2, {"--face"});
+    expect_failure(run({"cell", scene_, "--face", "0", "--uv", "-1,1,-1,1"}), 2, {"--box"});
+    expect_failure(run({"cell", scene_, "--face", "0", "--box", box}), 2, {"--uv"});
+    EXPECT_EQ(listing(dir_.path()), (std::vector<std::string>{"rooms.obj", "rooms.views"}));
+}
+
+TEST_F(Cli, CellSheetIsAPngOfTheReportedSizeOrNothing) {
+    const RootBox root = rc5d::visibility::root_box(rc5d::scene::load_obj(scene_));
+    const std::string box = box_arg(root, 0.3, 0.45);
+    const std::string sheet = dir_ / "sheet.png";
+    const RunResult r =
+        run({"cell", scene_, "--face", "+Z", "--box", box, "--uv", "-1,1,-1,1", "--sample-depth",
+             "1", "--resolution", "16", "--sheet", sheet, "--json"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    const auto [width, height] = png_size(slurp(sheet));
+    EXPECT_EQ(width, j.at("sheet").at("width").get<std::uint32_t>());
+    EXPECT_EQ(height, j.at("sheet").at("height").get<std::uint32_t>());
+    // Eight 128-pixel pictures a row, and a row at least for each kind.
+    EXPECT_GE(width, 8u * 128u);
+    EXPECT_GE(height, 2u * 128u);
+    // A cell with more samples has a taller sheet.
+    const RunResult deeper =
+        run({"cell", scene_, "--face", "+Z", "--box", box, "--uv", "-1,1,-1,1", "--sample-depth",
+             "3", "--error-threshold", "0", "--resolution", "16", "--sheet", sheet, "--json"});
+    ASSERT_EQ(deeper.exit_code, 0) << deeper.err;
+    EXPECT_GT(png_size(slurp(sheet)).second, height);
+    EXPECT_EQ(png_size(slurp(sheet)).second,
+              nlohmann::json::parse(deeper.out).at("sheet").at("height").get<std::uint32_t>());
+    // A failure writes nothing (and leaves an older sheet as it was).
+    const std::string before = slurp(sheet);
+    const std::string fresh = dir_ / "fresh.png";
+    expect_failure(
+        run({"cell", scene_, "--face", "+Z", "--box", box, "--uv", "-1,1,1,-1", "--sheet", fresh}),
+        2, {"--uv"});
+    expect_failure(run({"cell", scene_, "--face", "+Z", "--box", box_arg(root, 0.5, 2.0), "--uv",
+                        "-1,1,-1,1", "--sheet", sheet}),
+                   2, {"--box"});
+    EXPECT_FALSE(std::filesystem::exists(fresh));
+    EXPECT_EQ(slurp(sheet), before);
+}
+
+TEST_F(Cli, CellOnTheEglBackendGivesASet) {
+    const RootBox root = rc5d::visibility::root_box(rc5d::scene::load_obj(scene_));
+    const std::string box = box_arg(root, 0.3, 0.45);
+    const std::vector<std::string> args = {"cell", scene_,      "--face",       "+X", "--box", box,
+                                           "--uv", "-1,1,-1,1", "--resolution", "32", "--json"};
+    std::vector<std::string> egl = args;
+    egl.insert(egl.end(), {"--backend", "egl"});
+    const RunResult r = run(egl);
+    if (r.exit_code == 1) GTEST_SKIP() << "the egl backend cannot run here: " << r.err;
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const RunResult soft = run(args);
+    ASSERT_EQ(soft.exit_code, 0) << soft.err;
+    const nlohmann::json a = nlohmann::json::parse(r.out), b = nlohmann::json::parse(soft.out);
+    // The box overlaps do not depend on the renderer; what samples see differs
+    // at most on edges and ties.
+    EXPECT_EQ(a.at("box_overlap"), b.at("box_overlap"));
+    EXPECT_GT(a.at("candidates").size(), a.at("box_overlap").get<std::size_t>());
+    EXPECT_EQ(a.at("parameters").at("backend"), "egl");
+    EXPECT_EQ(a.at("parameters").at("gl_depth"), "32f");
+}
+
+TEST_F(Cli, CellHelpShowsTheSamplingDefaults) {
+    const RunResult r = run({"cell", "--help"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const rc5d::visibility::SamplingConfig defaults;
+    for (const auto& [option, value] : std::vector<std::pair<std::string, std::string>>{
+             {"--sample-depth", std::to_string(defaults.sample_depth)},
+             {"--resolution", std::to_string(defaults.resolution)},
+             {"--tiles", std::to_string(defaults.tiles)},
+             {"--error-threshold", "0.1"},
+             {"--point-depth", std::to_string(defaults.point_depth)}}) {
+        const std::size_t at = r.out.find(option + " ");
+        ASSERT_NE(at, std::string::npos) << option << " in " << r.out;
+        const std::size_t line_end = r.out.find('\n', at);
+        const std::string line = r.out.substr(at, line_end - at);
+        EXPECT_NE(line.find(value), std::string::npos) << line;
+    }
+    EXPECT_NE(r.out.find("--sheet"), std::string::npos);
+}
