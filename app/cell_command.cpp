@@ -8,6 +8,7 @@
 // 0. The sampler reads the address as the cell's depth and so samples it as
 // a root: the schedule's depth 0 (the full --sample-depth and --resolution).
 #include <algorithm>
+#include <charconv>
 #include <cstdio>
 #include <limits>
 #include <map>
@@ -76,10 +77,12 @@ std::string side_name(BoxSide side) {
     return std::string(side.high ? "+" : "-") + char('X' + side.axis);
 }
 
+// The shortest text that reads back as x: a bound in a message can be typed
+// back exactly.
 std::string number(double x) {
     char text[32];
-    std::snprintf(text, sizeof text, "%.6g", x);
-    return text;
+    const auto end = std::to_chars(text, text + sizeof text, x).ptr;
+    return std::string(text, end);
 }
 
 std::string short_number(double x) {
@@ -147,7 +150,20 @@ raster::ItemBuffer picture(const Sample& sample, raster::Renderer& renderer,
                grid.window().rows == grid.window().tiles_y);
     raster::ItemBuffer buffer;
     renderer.render(items, sample.view().view(grid.width(), grid.height()), buffer);
-    return buffer;
+    // Kept no larger than the sheet draws it (nearest pixel), so that many
+    // large samples do not all sit in memory at full size.
+    const int side = SheetLayout{}.picture_side;
+    if (buffer.width <= side && buffer.height <= side) return buffer;
+    raster::ItemBuffer small;
+    small.reset(std::min(buffer.width, side), std::min(buffer.height, side));
+    for (int j = 0; j < small.height; ++j) {
+        for (int i = 0; i < small.width; ++i) {
+            small.ids[std::size_t(j) * std::size_t(small.width) + std::size_t(i)] =
+                buffer.id_at(int(std::int64_t(i) * buffer.width / small.width),
+                             int(std::int64_t(j) * buffer.height / small.height));
+        }
+    }
+    return small;
 }
 
 // The largest quad-tree drawn as its grid of positions (2^S + 1 a side, S
@@ -295,16 +311,14 @@ void print_text(const CellOptions& o, const scene::Scene& scene, const Cell5D& c
         point_text(root.lo).c_str(), point_text(root.hi).c_str());
     std::printf("  scene %s: %u triangles, hash %s; backend %s\n", o.scene.c_str(),
                 scene.triangle_count(), scene::hash_hex(scene.hash()).c_str(), o.backend.c_str());
-    std::printf("candidates: %zu (%zu overlap the box, %zu seen by samples only)\n", set.ids.size(),
-                set.box_overlaps, set.witnesses.size());
+    std::printf(
+        "candidates: %zu (%zu overlap the box, %zu seen by samples only; --json lists them)\n",
+        set.ids.size(), set.box_overlaps, set.witnesses.size());
     std::printf("samples: %zu point, %zu area, %d x %d pixels; sample depth reached %d of %d\n",
                 set.stats.point_samples_taken, set.stats.area_samples_taken,
                 o.sampling.resolution_at(0), o.sampling.resolution_at(0),
                 set.stats.max_sample_depth, o.sampling.sample_depth_at(0));
     std::printf("seconds: %.3f\n", set.stats.seconds);
-    std::string ids;
-    for (const std::uint32_t id : set.ids) ids += " " + std::to_string(id);
-    std::printf("ids:%s\n", ids.c_str());
     if (!o.sheet.empty()) std::printf("wrote %s\n", o.sheet.c_str());
 }
 

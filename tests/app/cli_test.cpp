@@ -123,8 +123,11 @@ TEST_F(Cli, HelpForTheCommandAndEverySubcommand) {
     EXPECT_EQ(top.exit_code, 0);
     EXPECT_NE(top.out.find("render"), std::string::npos);
     EXPECT_NE(top.out.find("gen"), std::string::npos);
-    for (const auto& sub : std::vector<std::vector<std::string>>{
-             {"render", "--help"}, {"gen", "--help"}, {"gen", "rooms", "--help"}}) {
+    EXPECT_NE(top.out.find("cell"), std::string::npos);
+    for (const auto& sub : std::vector<std::vector<std::string>>{{"render", "--help"},
+                                                                 {"cell", "--help"},
+                                                                 {"gen", "--help"},
+                                                                 {"gen", "rooms", "--help"}}) {
         const RunResult r = run(sub);
         EXPECT_EQ(r.exit_code, 0) << sub[0];
         EXPECT_NE(r.out.find("--"), std::string::npos) << sub[0];
