@@ -3,6 +3,7 @@
 # and what point- and area-samples of its exit faces see.
 add_library(rc5d_visibility
     box_overlap.cpp
+    root_box.cpp
     sample.cpp
     sample_cache.cpp
     sampling.cpp)
