@@ -48,6 +48,7 @@ add_subdirectory(scene)
 add_subdirectory(raster)
 add_subdirectory(tracer)
 add_subdirectory(visibility)
+add_subdirectory(kdtree5d)
 add_subdirectory(app)
 
 if(RC5D_BUILD_TESTS)
