@@ -405,14 +405,7 @@ Subcommand add_cell_command(CLI::App& app) {
     c->add_option("--uv", options->uv,
                   "Direction rectangle u0,u1,v0,v1 of the face, within [-1, 1]")
         ->required();
-    c->add_option("--backend", options->backend, "Rasteriser: soft (ours), egl or osmesa (OpenGL)")
-        ->check(one_of({"soft", "egl", "osmesa"}))
-        ->capture_default_str();
-    c->add_option("--gl-depth", options->gl_depth,
-                  "Depth buffer of --backend egl|osmesa: 32f (reversed float, as a GPU at its "
-                  "most precise) or 24 (classic fixed point)")
-        ->check(one_of({"32f", "24"}))
-        ->capture_default_str();
+    add_backend_options(*c, options->backend, options->gl_depth, "Rasteriser");
     add_sampling_options(*c, options->sampling);
     c->add_option("--sheet", options->sheet,
                   "Also write a contact sheet PNG of every sample's item buffer, labelled with "

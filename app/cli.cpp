@@ -100,6 +100,21 @@ std::pair<int, int> parse_size(std::string_view text, std::string_view option, i
     return {static_cast<int>(*w), static_cast<int>(*h)};
 }
 
+void add_backend_options(CLI::App& command, std::string& backend, std::string& gl_depth,
+                         std::string_view what) {
+    command
+        .add_option("--backend", backend,
+                    std::string(what) + ": soft (ours), egl or osmesa (OpenGL)")
+        ->check(one_of({"soft", "egl", "osmesa"}))
+        ->capture_default_str();
+    command
+        .add_option("--gl-depth", gl_depth,
+                    "Depth buffer of --backend egl|osmesa: 32f (reversed float, as a GPU at its "
+                    "most precise) or 24 (classic fixed point)")
+        ->check(one_of({"32f", "24"}))
+        ->capture_default_str();
+}
+
 CLI::Validator one_of(std::vector<std::string> choices) {
     std::string list;
     for (const std::string& c : choices) list += (list.empty() ? "" : ", ") + c;

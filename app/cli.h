@@ -40,6 +40,10 @@ inline constexpr int kMaxImageSide = 16384;
                                              std::string_view limit_note = {});
 // A CLI11 check that the value is one of `choices`, in our words.
 [[nodiscard]] CLI::Validator one_of(std::vector<std::string> choices);
+// --backend soft|egl|osmesa and --gl-depth 32f|24, the rasteriser options
+// every subcommand that renders takes; `what` says what the backend draws.
+void add_backend_options(CLI::App& command, std::string& backend, std::string& gl_depth,
+                         std::string_view what);
 // A CLI11 transform for a floating-point option: one finite number, in
 // the words of our other messages (CLI11's own is "Could not convert").
 [[nodiscard]] CLI::Validator finite_number();

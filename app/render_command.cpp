@@ -236,15 +236,7 @@ Subcommand add_render_command(CLI::App& app) {
                   "rasteriser, see --backend)")
         ->check(one_of({"naive", "bvh", "raster"}))
         ->capture_default_str();
-    c->add_option("--backend", options->backend,
-                  "Rasteriser for --accel raster: soft (ours), egl or osmesa (OpenGL)")
-        ->check(one_of({"soft", "egl", "osmesa"}))
-        ->capture_default_str();
-    c->add_option("--gl-depth", options->gl_depth,
-                  "Depth buffer of --backend egl|osmesa: 32f (reversed float, as a GPU at its "
-                  "most precise) or 24 (classic fixed point)")
-        ->check(one_of({"32f", "24"}))
-        ->capture_default_str();
+    add_backend_options(*c, options->backend, options->gl_depth, "Rasteriser for --accel raster");
     c->add_option("--views", options->views, "Views file (px py pz dx dy dz ux uy uz fovy a line)");
     c->add_option("--view", options->view_index, "Which view of the file, from 0")
         ->transform(decimal_in(0, std::numeric_limits<int>::max()))

@@ -31,6 +31,14 @@ inline std::optional<std::filesystem::path> shared_scene(const std::string& file
 // Benchmarks are named "IMPLEMENTATION/CASE..."; for every case the
 // reporter prints `counter` for each implementation and its ratio to
 // `baseline`'s.
+// RC5D_BENCH_ITERATIONS=n: the cases that take it run exactly n iterations
+// (in their fixed cycle), so that an instruction count (callgrind) is the
+// same from run to run; Google Benchmark 1.7 has no such flag. 0 when unset.
+inline benchmark::IterationCount fixed_iterations_from_env() {
+    const char* text = std::getenv("RC5D_BENCH_ITERATIONS");
+    return text != nullptr ? std::atoll(text) : 0;
+}
+
 class RatioReporter : public benchmark::ConsoleReporter {
 public:
     RatioReporter(std::string counter, std::string baseline)

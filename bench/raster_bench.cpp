@@ -22,11 +22,11 @@
 #include <glm/geometric.hpp>
 
 #include "bench_support.h"
+#include "common/random.h"
 #include "raster/soft_renderer.h"
 #include "raster/view.h"
 #include "scene/camera.h"
 #include "scene/obj.h"
-#include "common/random.h"
 #include "scene/rooms.h"
 #include "scene/views.h"
 #include "tracer/bvh.h"
@@ -408,12 +408,8 @@ int main(int argc, char** argv) {
     using namespace rc5d::bench;
     benchmark::Initialize(&argc, argv);
     const auto scenes = load_scenes();
-    // RC5D_BENCH_ITERATIONS=n: soft/ cases render exactly n views each (in
-    // their fixed cycle), so that an instruction count (callgrind) is the
-    // same from run to run; Google Benchmark 1.7 has no such flag.
-    const char* iterations_env = std::getenv("RC5D_BENCH_ITERATIONS");
-    const benchmark::IterationCount fixed_iterations =
-        iterations_env != nullptr ? std::atoll(iterations_env) : 0;
+    // RC5D_BENCH_ITERATIONS (bench_support.h) fixes the iteration counts.
+    const benchmark::IterationCount fixed_iterations = fixed_iterations_from_env();
     for (const auto& s : scenes) {
         for (std::uint32_t triangles : {1000u, 10000u, 0xFFFFFFFFu}) {
             const std::string subset = triangles == 0xFFFFFFFFu ? "all" : std::to_string(triangles);

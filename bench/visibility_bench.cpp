@@ -452,12 +452,8 @@ int main(int argc, char** argv) {
     using namespace rc5d::bench;
     benchmark::Initialize(&argc, argv);
     const auto scenes = load_scenes();
-    // RC5D_BENCH_ITERATIONS=n: every case runs exactly n iterations (in its
-    // fixed cycle), so that an instruction count (callgrind) is the same from
-    // run to run; Google Benchmark 1.7 has no such flag.
-    const char* iterations_env = std::getenv("RC5D_BENCH_ITERATIONS");
-    const benchmark::IterationCount fixed_iterations =
-        iterations_env != nullptr ? std::atoll(iterations_env) : 0;
+    // RC5D_BENCH_ITERATIONS (bench_support.h) fixes the iteration counts.
+    const benchmark::IterationCount fixed_iterations = fixed_iterations_from_env();
     const auto add = [&](const std::string& name, auto function, const Case& c) {
         auto* b = benchmark::RegisterBenchmark(name.c_str(), function, c);
         if (fixed_iterations > 0) b->Iterations(fixed_iterations);
