@@ -1,4 +1,6 @@
 # kdtree5d/: the 5D ray-space tree (paper section 3): its subdivision, the
 # .rc5d file and ray classification.
-add_library(rc5d_kdtree5d INTERFACE)
-target_link_libraries(rc5d_kdtree5d INTERFACE rc5d_visibility)
+add_library(rc5d_kdtree5d
+    build.cpp
+    classify.cpp)
+target_link_libraries(rc5d_kdtree5d PUBLIC rc5d_visibility TBB::tbb)
