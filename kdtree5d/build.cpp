@@ -70,6 +70,7 @@ public:
 
     [[nodiscard]] visibility::SampleCacheStats cache_stats() const { return cache_.stats(); }
     [[nodiscard]] std::size_t cells() const { return cells_.load(); }
+    [[nodiscard]] std::size_t estimates() const { return estimates_.load(); }
 
 private:
     void check_cancel() const {
@@ -129,6 +130,7 @@ private:
                             visibility::candidate_set(scene_, child, set.ids, {}, estimate_config_,
                                                       renderer, box_.lo, box_.hi)
                                 .ids.size();
+                        ++estimates_;
                     }
                     r.estimates[std::size_t(d)] = sum;
                     // Ties go to the lower dimension.
@@ -185,7 +187,7 @@ private:
     visibility::SamplingConfig estimate_config_;
     visibility::SampleCache cache_;
     tbb::enumerable_thread_specific<RendererPtr> renderers_;
-    std::atomic<std::size_t> cells_{0}, leaves_{0};
+    std::atomic<std::size_t> cells_{0}, leaves_{0}, estimates_{0};
     std::mutex progress_mutex_;
 };
 
@@ -335,6 +337,7 @@ Tree5D build_tree(const scene::Scene& scene, const BuildConfig& config, BuildSta
         s.leaves = after.leaves;
         s.cache = builder.cache_stats();
         s.samples_rendered = s.cache.renders;
+        s.estimate_sets = builder.estimates();
         s.peak_bytes = s.cache.peak_bytes;
         s.leaf_set_avg = after.leaves == 0 ? 0.0 : after.set_sum / double(after.leaves);
         s.leaf_set_max = after.set_max;

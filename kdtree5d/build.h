@@ -85,7 +85,10 @@ struct BuildStats {
     double seconds = 0.0;
     std::size_t cells = 0;   // candidate sets computed (before balancing)
     std::size_t leaves = 0;  // leaves of the final tree
+    // Renders through the cache (cache.renders); separation's estimates
+    // render outside it and are counted apart.
     std::size_t samples_rendered = 0;
+    std::size_t estimate_sets = 0;  // separation: the children's sets it estimated
     visibility::SampleCacheStats cache;
     std::size_t peak_bytes = 0;  // the cache's peak
     double leaf_set_avg = 0.0;   // per leaf of the final tree

@@ -77,6 +77,7 @@ TEST(BuildTree, SeparationTakesTheSplitItsEstimateRatesBest) {
     const Tree5D tree = build_tree(small_scene(), config, &stats);
     print("separation", stats);
     ASSERT_FALSE(stats.separation.empty());
+    EXPECT_GT(stats.estimate_sets, 0u);
     std::vector<int> dims;  // the inner nodes' dimensions in pre-order
     walk(tree, [&](std::uint32_t n, std::int64_t, int) {
         if (!tree.nodes[n].leaf()) dims.push_back(tree.nodes[n].dim);
