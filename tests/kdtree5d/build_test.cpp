@@ -69,6 +69,12 @@ TEST(BuildTree, SizeLeavesHoldAtMostMaxCandidatesOrSitAtMaxDepth) {
     });
     EXPECT_GT(small, 0u);
     EXPECT_EQ(stats.leaves, small + deep);
+    // Every cell let its samples go: nothing is held at the end, and the
+    // peak was reached on the way.
+    EXPECT_EQ(stats.cache.entries, 0u);
+    EXPECT_EQ(stats.cache.bytes, 0u);
+    EXPECT_GT(stats.peak_bytes, 0u);
+    EXPECT_EQ(stats.samples_rendered, stats.cache.renders);
 }
 
 TEST(BuildTree, SeparationTakesTheSplitItsEstimateRatesBest) {
