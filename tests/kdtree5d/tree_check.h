@@ -11,7 +11,7 @@
 
 namespace rc5d::kdtree5d::testing {
 
-// Two rooms, coarse furniture: a few hundred triangles.
+// Two rooms, coarse furniture: 5,716 triangles.
 inline const scene::Scene& small_scene() {
     static const scene::Scene scene =
         scene::generate_rooms(
