@@ -1,4 +1,5 @@
 # kdtree5d/: the 5D ray-space tree (paper section 3): its subdivision, the
 # .rc5d file and ray classification.
-add_library(rc5d_kdtree5d INTERFACE)
-target_link_libraries(rc5d_kdtree5d INTERFACE rc5d_visibility)
+add_library(rc5d_kdtree5d
+    file.cpp)
+target_link_libraries(rc5d_kdtree5d PUBLIC rc5d_visibility PRIVATE PkgConfig::XXHASH)
