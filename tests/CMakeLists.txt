@@ -57,6 +57,9 @@ rc5d_add_test_binary(visibility_tests LABEL unit TIMEOUT 180 SOURCES
     visibility/sample_test.cpp)
 target_link_libraries(visibility_tests PRIVATE rc5d_visibility)
 
+rc5d_add_test_binary(rc5d_file_tests LABEL unit TIMEOUT 120 SOURCES kdtree5d/file_test.cpp)
+target_link_libraries(rc5d_file_tests PRIVATE rc5d_kdtree5d PkgConfig::XXHASH)
+
 # The command line as a process.
 rc5d_add_test_binary(app_tests LABEL unit TIMEOUT 120 SOURCES app/cli_test.cpp)
 target_compile_definitions(app_tests PRIVATE RC5D_CPU_EXE="$<TARGET_FILE:rc5d-cpu>")
