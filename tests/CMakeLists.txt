@@ -59,8 +59,9 @@ target_link_libraries(visibility_tests PRIVATE rc5d_visibility)
 
 rc5d_add_test_binary(kdtree5d_tests LABEL unit TIMEOUT 300 SOURCES
     kdtree5d/build_test.cpp
-    kdtree5d/classify_test.cpp)
-target_link_libraries(kdtree5d_tests PRIVATE rc5d_kdtree5d)
+    kdtree5d/classify_test.cpp
+    kdtree5d/file_test.cpp)
+target_link_libraries(kdtree5d_tests PRIVATE rc5d_kdtree5d PkgConfig::XXHASH)
 
 # The command line as a process.
 rc5d_add_test_binary(app_tests LABEL unit TIMEOUT 120 SOURCES app/cli_test.cpp)

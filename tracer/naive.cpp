@@ -1,7 +1,5 @@
 #include "tracer/naive.h"
 
-#include <ranges>
-
 #include "tracer/nearest_hit.h"
 #include "tracer/watertight.h"
 
@@ -26,6 +24,23 @@ Hit nearest_among(const scene::Scene& scene, const Ids& ids, const Ray& ray, Ray
     return best;
 }
 
+// The ids 0 .. n-1 as a range. (Not std::views::iota: clang 14 with
+// libstdc++ 12, the fuzz preset's pair, rejects it.)
+struct AllIds {
+    std::uint32_t n;
+    struct Iterator {
+        std::uint32_t id;
+        std::uint32_t operator*() const { return id; }
+        Iterator& operator++() {
+            ++id;
+            return *this;
+        }
+        bool operator!=(const Iterator& other) const { return id != other.id; }
+    };
+    [[nodiscard]] Iterator begin() const { return {0}; }
+    [[nodiscard]] Iterator end() const { return {n}; }
+};
+
 }  // namespace
 
 Hit nearest_hit(const scene::Scene& scene, std::span<const std::uint32_t> ids, const Ray& ray,
@@ -34,8 +49,7 @@ Hit nearest_hit(const scene::Scene& scene, std::span<const std::uint32_t> ids, c
 }
 
 Hit naive_closest_hit(const scene::Scene& scene, const Ray& ray, RayStats* stats) {
-    return nearest_among(scene, std::views::iota(std::uint32_t{0}, scene.triangle_count()), ray,
-                         stats);
+    return nearest_among(scene, AllIds{scene.triangle_count()}, ray, stats);
 }
 
 bool naive_any_hit(const scene::Scene& scene, const Ray& ray, RayStats* stats) {
