@@ -496,17 +496,19 @@ TEST(Rc5dFile, AnEmptyTreeIsRefused) {
     expect_bad(encode_rc5d(Tree5D{}), {"inconsistent TREE", "root 0", "out of range"});
 }
 
-// The fuzz target's seed corpus, made from random trees: rewritten when
-// RC5D_WRITE_FUZZ_CORPUS names fuzz/corpus/rc5d.
-TEST(Rc5dFile, FuzzSeedCorpus) {
-    const char* dir = std::getenv("RC5D_WRITE_FUZZ_CORPUS");
-    if (dir == nullptr) GTEST_SKIP() << "set RC5D_WRITE_FUZZ_CORPUS to write the seed corpus";
-    std::filesystem::create_directories(dir);
+// The fuzz target's seed corpus (fuzz/corpus/rc5d) is the encoding of
+// these random trees: each file loads as its tree. With RC5D_WRITE_FUZZ_CORPUS
+// set (to anything), the files are written first, from the same trees.
+TEST(Rc5dFile, TheFuzzSeedCorpusLoadsAsItsTrees) {
+    const std::filesystem::path dir = std::filesystem::path(RC5D_SOURCE_DIR) / "fuzz/corpus/rc5d";
     const std::pair<std::uint32_t, std::uint32_t> sizes[] = {{6, 1}, {14, 4}, {40, 8}, {200, 30}};
+    const bool rewrite = std::getenv("RC5D_WRITE_FUZZ_CORPUS") != nullptr;
     std::uint64_t seed = 1000;
     for (const auto& [nodes, lists] : sizes) {
-        write_rc5d(std::filesystem::path(dir) / ("tree-" + std::to_string(nodes) + ".rc5d"),
-                   random_tree(seed++, nodes, lists));
+        const std::filesystem::path path = dir / ("tree-" + std::to_string(nodes) + ".rc5d");
+        const Tree5D tree = random_tree(seed++, nodes, lists);
+        if (rewrite) write_rc5d(path, tree);
+        EXPECT_EQ(load_rc5d(path), tree) << path;
     }
 }
 
