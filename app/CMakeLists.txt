@@ -1,12 +1,15 @@
 # app/: the rc5d-cpu command. The executable lands at build/<preset>/rc5d-cpu.
 add_executable(rc5d-cpu
+    build_command.cpp
     cell_command.cpp
     cli.cpp
     contact_sheet.cpp
     gen_command.cpp
+    info_command.cpp
     main.cpp
     render_command.cpp
-    sampling_options.cpp)
-target_link_libraries(rc5d-cpu PRIVATE rc5d_raster rc5d_tracer rc5d_visibility CLI11::CLI11
-                                       nlohmann_json::nlohmann_json)
+    sampling_options.cpp
+    tree_report.cpp)
+target_link_libraries(rc5d-cpu PRIVATE rc5d_kdtree5d rc5d_raster rc5d_tracer rc5d_visibility
+                                       CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(rc5d-cpu PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -80,5 +80,7 @@ struct Subcommand {
 Subcommand add_render_command(CLI::App& app);
 Subcommand add_gen_command(CLI::App& app);
 Subcommand add_cell_command(CLI::App& app);
+Subcommand add_build_command(CLI::App& app);
+Subcommand add_info_command(CLI::App& app);
 
 }  // namespace rc5d::app

@@ -39,9 +39,10 @@ int run(int argc, char** argv) {
         "rc5d-cpu");
     app.require_subcommand(1);
     app.set_version_flag("--version", std::string("rc5d-cpu ") + rc5d::kVersionString);
-    std::vector<rc5d::app::Subcommand> commands = {rc5d::app::add_render_command(app),
-                                                   rc5d::app::add_cell_command(app),
-                                                   rc5d::app::add_gen_command(app)};
+    std::vector<rc5d::app::Subcommand> commands = {
+        rc5d::app::add_build_command(app), rc5d::app::add_info_command(app),
+        rc5d::app::add_render_command(app), rc5d::app::add_cell_command(app),
+        rc5d::app::add_gen_command(app)};
     std::string chosen = "rc5d-cpu";
     try {
         app.parse(argc, argv);
