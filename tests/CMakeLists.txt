@@ -70,7 +70,7 @@ rc5d_add_test_binary(app_tests LABEL unit TIMEOUT 120 SOURCES app/cli_test.cpp)
 target_compile_definitions(app_tests PRIVATE RC5D_CPU_EXE="$<TARGET_FILE:rc5d-cpu>")
 add_dependencies(app_tests rc5d-cpu)
 # The cell command's results are held against the library's.
-target_link_libraries(app_tests PRIVATE rc5d_visibility nlohmann_json::nlohmann_json)
+target_link_libraries(app_tests PRIVATE rc5d_kdtree5d rc5d_visibility nlohmann_json::nlohmann_json)
 
 # The long checks, opt-in: -DRC5D_LONG_TESTS=ON.
 if(RC5D_LONG_TESTS)

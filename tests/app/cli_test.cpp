@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iterator>
 #include <numeric>
+#include <random>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -22,6 +23,9 @@
 #include <glm/vec3.hpp>
 #include <nlohmann/json.hpp>
 
+#include "kdtree5d/build.h"
+#include "kdtree5d/classify.h"
+#include "kdtree5d/file.h"
 #include "raster/soft_renderer.h"
 #include "scene/obj.h"
 #include "test_support.h"
@@ -926,4 +930,215 @@ TEST_F(Cli, CellHelpShowsTheSamplingDefaults) {
         EXPECT_NE(line.find(value), std::string::npos) << line;
     }
     EXPECT_NE(r.out.find("--sheet"), std::string::npos);
+}
+
+// build and info ---------------------------------------------------------------
+
+namespace {
+
+// A small scene and light sampling: a build of a second or so.
+class BuildCli : public ::testing::Test {
+protected:
+    void SetUp() override {
+        scene_ = dir_ / "small.obj";
+        const RunResult r = run({"gen", "rooms", "--rooms", "1x2", "--detail", "1", "-o", scene_});
+        ASSERT_EQ(r.exit_code, 0) << r.err;
+    }
+    static std::vector<std::string> light() {
+        return {"--sample-depth",   "1",  "--resolution", "16",
+                "--min-resolution", "16", "--max-depth",  "8"};
+    }
+    RunResult build(const std::string& out, std::vector<std::string> extra = {}) {
+        std::vector<std::string> args = {"build", scene_, "-o", out};
+        for (const std::string& a : light()) args.push_back(a);
+        for (const std::string& a : extra) args.push_back(a);
+        return run(args);
+    }
+    static rc5d::kdtree5d::BuildConfig light_config() {
+        rc5d::kdtree5d::BuildConfig c;
+        c.sampling.sample_depth = 1;
+        c.sampling.resolution = 16;
+        c.sampling.min_resolution = 16;
+        c.max_depth = 8;
+        return c;
+    }
+    void write(const std::string& name, const std::string& text) {
+        std::ofstream(dir_ / name, std::ios::binary) << text;
+    }
+    TempDir dir_;
+    std::string scene_;
+};
+
+// The figures by walking the tree, as a check on info's.
+struct Walked {
+    std::size_t leaves = 0, list_max = 0;
+    double list_sum = 0, depth_sum = 0, sample_sum = 0;
+    std::uint32_t depth_max = 0, sample_max = 0;
+};
+void walk(const rc5d::kdtree5d::Tree5D& t, std::uint32_t node, std::uint32_t depth, Walked& w) {
+    const rc5d::kdtree5d::Node& n = t.nodes.at(node);
+    if (!n.leaf()) {
+        walk(t, n.child[0], depth + 1, w);
+        walk(t, n.child[1], depth + 1, w);
+        return;
+    }
+    ++w.leaves;
+    const std::size_t size = t.lists.at(n.list).size();
+    w.list_sum += double(size);
+    w.list_max = std::max(w.list_max, size);
+    w.depth_sum += depth;
+    w.depth_max = std::max(w.depth_max, depth);
+    w.sample_sum += n.sample_depth;
+    w.sample_max = std::max<std::uint32_t>(w.sample_max, n.sample_depth);
+}
+
+}  // namespace
+
+TEST_F(BuildCli, InfoJsonAndTheReportAreTheLoadedTreesFigures) {
+    const std::string out = dir_ / "t.rc5d", report = dir_ / "t.json";
+    const RunResult b = build(out, {"--report", report, "--threads", "2"});
+    ASSERT_EQ(b.exit_code, 0) << b.err;
+    EXPECT_NE(b.out.find("cells: "), std::string::npos) << b.out;
+    const rc5d::kdtree5d::Tree5D tree = rc5d::kdtree5d::load_rc5d(out);
+    Walked w;
+    for (const std::uint32_t root : tree.roots) walk(tree, root, 0, w);
+    ASSERT_GT(w.leaves, 6u);
+
+    const RunResult info = run({"info", out, "--json"});
+    ASSERT_EQ(info.exit_code, 0) << info.err;
+    const nlohmann::json j = nlohmann::json::parse(info.out);
+    const nlohmann::json r = nlohmann::json::parse(slurp(report));
+    for (const nlohmann::json* o : {&j, &r}) {
+        EXPECT_EQ(o->at("scene_hash"), rc5d::scene::hash_hex(rc5d::scene::load_obj(scene_).hash()));
+        EXPECT_EQ(o->at("triangles").get<std::uint32_t>(), tree.triangle_count);
+        EXPECT_EQ(o->at("cells").get<std::size_t>(), w.leaves);
+        EXPECT_DOUBLE_EQ(o->at("triangles_per_cell").at("avg").get<double>(),
+                         w.list_sum / double(w.leaves));
+        EXPECT_EQ(o->at("triangles_per_cell").at("max").get<std::size_t>(), w.list_max);
+        EXPECT_DOUBLE_EQ(o->at("cell_depth").at("avg").get<double>(),
+                         w.depth_sum / double(w.leaves));
+        EXPECT_EQ(o->at("cell_depth").at("max").get<std::uint32_t>(), w.depth_max);
+        EXPECT_DOUBLE_EQ(o->at("sample_depth").at("avg").get<double>(),
+                         w.sample_sum / double(w.leaves));
+        EXPECT_EQ(o->at("sample_depth").at("max").get<std::uint32_t>(), w.sample_max);
+        EXPECT_EQ(o->at("file_bytes").get<std::uintmax_t>(), std::filesystem::file_size(out));
+        const nlohmann::json& p = o->at("parameters");
+        EXPECT_EQ(p.at("strategy"), "size");
+        EXPECT_EQ(p.at("max_depth"), 8);
+        EXPECT_EQ(p.at("max_candidates"), 32);
+        EXPECT_EQ(p.at("sample_depth"), 1);
+        EXPECT_EQ(p.at("resolution"), 16);
+        EXPECT_EQ(p.at("backend"), "soft");
+        EXPECT_EQ(p.at("balance"), true);
+    }
+    EXPECT_LE(w.depth_max, 8u);
+    for (const char* key : {"seconds", "samples_rendered", "peak_bytes", "cache", "balancing"}) {
+        EXPECT_TRUE(r.contains(key)) << key;
+    }
+    EXPECT_GT(r.at("samples_rendered").get<std::size_t>(), 0u);
+    EXPECT_EQ(r.at("parameters").at("threads"), 2);
+    const RunResult text = run({"info", out});
+    ASSERT_EQ(text.exit_code, 0) << text.err;
+    EXPECT_NE(text.out.find("cells: " + std::to_string(w.leaves)), std::string::npos) << text.out;
+}
+
+TEST_F(BuildCli, TheFileIsTheSameForAnyThreadCountAndRun) {
+    ASSERT_EQ(build(dir_ / "1.rc5d", {"--threads", "1", "--quiet"}).exit_code, 0);
+    ASSERT_EQ(build(dir_ / "2.rc5d", {"--threads", "2", "--quiet"}).exit_code, 0);
+    ASSERT_EQ(build(dir_ / "2b.rc5d", {"--threads", "2", "--quiet"}).exit_code, 0);
+    const std::string one = slurp(dir_ / "1.rc5d");
+    EXPECT_FALSE(one.empty());
+    EXPECT_EQ(one, slurp(dir_ / "2.rc5d"));
+    EXPECT_EQ(one, slurp(dir_ / "2b.rc5d"));
+}
+
+TEST_F(BuildCli, TheLoadedFileClassifiesRaysAsTheInMemoryTree) {
+    const std::string out = dir_ / "t.rc5d";
+    ASSERT_EQ(build(out, {"--quiet"}).exit_code, 0);
+    const rc5d::scene::Scene scene = rc5d::scene::load_obj(scene_);
+    const rc5d::kdtree5d::Tree5D loaded = rc5d::kdtree5d::load_rc5d(out, scene.hash());
+    const rc5d::kdtree5d::Tree5D built = rc5d::kdtree5d::build_tree(scene, light_config());
+    EXPECT_EQ(loaded.parameters, built.parameters);
+    std::mt19937 random(7);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f), dir(-1.0f, 1.0f);
+    int classified = 0;
+    for (int k = 0; k < 2000; ++k) {
+        rc5d::Ray ray;
+        for (int a = 0; a < 3; ++a) {
+            ray.org[a] = float(built.root_lo[a] +
+                               double(unit(random)) * (built.root_hi[a] - built.root_lo[a]));
+            ray.dir[a] = dir(random);
+        }
+        const auto a = rc5d::kdtree5d::classify(loaded, ray);
+        const auto b = rc5d::kdtree5d::classify(built, ray);
+        ASSERT_EQ(a.has_value(), b.has_value());
+        if (!a) continue;
+        ++classified;
+        const auto la = rc5d::kdtree5d::candidates(loaded, *a);
+        const auto lb = rc5d::kdtree5d::candidates(built, *b);
+        EXPECT_EQ(std::vector<std::uint32_t>(la.begin(), la.end()),
+                  std::vector<std::uint32_t>(lb.begin(), lb.end()));
+    }
+    EXPECT_GT(classified, 1000);
+}
+
+TEST_F(BuildCli, BadInputIsExitCodeTwoNamingTheOptionOrFile) {
+    const std::string out = dir_ / "t.rc5d";
+    const auto bad = [&](std::vector<std::string> extra, std::initializer_list<std::string> names) {
+        std::vector<std::string> args = {"build", scene_, "-o", out};
+        for (const std::string& a : extra) args.push_back(a);
+        expect_failure(run(args), 2, names);
+        EXPECT_FALSE(std::filesystem::exists(out));
+    };
+    bad({"--strategy", "best"}, {"--strategy", "best"});
+    bad({"--max-depth", "-1"}, {"--max-depth"});
+    bad({"--max-depth", "241"}, {"--max-depth"});
+    bad({"--max-candidates", "x"}, {"--max-candidates"});
+    bad({"--threads", "-2"}, {"--threads"});
+    bad({"--resolution", "48"}, {"--resolution"});
+    bad({"--backend", "vulkan"}, {"--backend"});
+    bad({"--gl-depth", "24"}, {"--gl-depth"});
+    bad({"--report", dir_ / "no" / "r.json"}, {"--report"});
+    bad({"--report", out}, {"--report"});
+    expect_failure(run({"build", scene_}), 2, {"-o"});
+    expect_failure(run({"build", dir_ / "none.obj", "-o", out}), 2, {"none.obj"});
+    EXPECT_FALSE(std::filesystem::exists(out));
+
+    // info: a missing, a truncated and a corrupt file, and no file.
+    ASSERT_EQ(build(out, {"--quiet"}).exit_code, 0);
+    const std::string bytes = slurp(out);
+    write("truncated.rc5d", bytes.substr(0, bytes.size() / 2));
+    std::string corrupt = bytes;
+    corrupt[corrupt.size() / 2] = char(corrupt[corrupt.size() / 2] ^ 0x5a);
+    write("corrupt.rc5d", corrupt);
+    write("empty.rc5d", "");
+    for (const char* name : {"truncated.rc5d", "corrupt.rc5d", "empty.rc5d", "missing.rc5d"}) {
+        expect_failure(run({"info", dir_ / name}), 2, {name});
+        expect_failure(run({"info", dir_ / name, "--json"}), 2, {name});
+    }
+    expect_failure(run({"info"}), 2, {"file"});
+    expect_failure(run({"info", out, "--bogus"}), 2, {"--bogus"});
+}
+
+TEST_F(BuildCli, AStopSignalEndsTheBuildWithNoFileLeft) {
+    TempDir big;
+    const std::string scene = big / "big.obj";
+    ASSERT_EQ(run({"gen", "rooms", "--rooms", "4x4", "-o", scene}).exit_code, 0);
+    for (const int signal : {SIGTERM, SIGINT}) {
+        const std::string out = big / "big.rc5d";
+        const pid_t pid = spawn({"build", scene, "-o", out, "--max-depth", "40", "--max-candidates",
+                                 "1", "--report", big / "big.json"});
+        ASSERT_GT(pid, 0);
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
+        const auto sent = std::chrono::steady_clock::now();
+        ::kill(pid, signal);
+        int status = 0;
+        ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+        const double waited =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - sent).count();
+        ASSERT_TRUE(WIFSIGNALED(status)) << "exit status " << status;
+        EXPECT_EQ(WTERMSIG(status), signal);
+        EXPECT_LT(waited, 1.5);
+        EXPECT_EQ(listing(big.path()), (std::vector<std::string>{"big.obj", "big.views"}));
+    }
 }
