@@ -261,6 +261,11 @@ Subcommand add_build_command(CLI::App& app) {
         ->capture_default_str();
     add_sampling_options(*c, config.sampling);
     add_backend_options(*c, config.backend, options->gl_depth, "Renderer of the samples");
+    // BuildConfig has no depth-buffer field: the GL backends render with 32f.
+    c->get_option("--gl-depth")
+        ->description(
+            "Depth buffer of --backend egl|osmesa: 32f only (the build's GL samples use "
+            "the reversed float buffer)");
     c->add_option("--threads", config.threads, "Threads to build with; 0: all the machine has")
         ->transform(decimal_in(0, 4096))
         ->capture_default_str();
