@@ -88,14 +88,22 @@ private:
         auto result =
             cache_.candidate_set(scene_, cell, render_set, inherited, config_.sampling, renderer);
         ++cells_;
+        --queued_;
         return result;
     }
 
-    void report(bool leaf) {
-        if (leaf) ++leaves_;
+    void report(bool leaf, std::size_t set_size) {
+        if (leaf) {
+            ++leaves_;
+        } else {
+            queued_ += 2;
+        }
         if (!config_.progress) return;
+        // Read under the lock, so that the calls see the counts grow.
         const std::lock_guard lock(progress_mutex_);
-        config_.progress(BuildProgress{cells_.load(), leaves_.load()});
+        const std::size_t samples = cache_.stats().renders;
+        config_.progress(
+            BuildProgress{cells_.load(), leaves_.load(), queued_.load(), set_size, samples});
     }
 
     // Paper 3.2.2: which dimension to split `cell` in, or none (a leaf).
@@ -154,10 +162,10 @@ private:
         if (!dim) {
             result.hold.release();
             node->ids = std::move(result.set.ids);
-            report(true);
+            report(true, node->ids.size());
             return node;
         }
-        report(false);
+        report(false, result.set.ids.size());
         node->dim = std::uint8_t(int(*dim));
         const std::array<Cell5D, 2> halves = cell.split(*dim);
         std::array<visibility::InheritedSamples, 2> inherited;
@@ -188,6 +196,9 @@ private:
     visibility::SampleCache cache_;
     tbb::enumerable_thread_specific<RendererPtr> renderers_;
     std::atomic<std::size_t> cells_{0}, leaves_{0}, estimates_{0};
+    // Cells still to be computed: the six roots at first; a split adds its
+    // two children before either is computed, a computed set takes one off.
+    std::atomic<std::size_t> queued_{6};
     std::mutex progress_mutex_;
 };
 

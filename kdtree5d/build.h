@@ -28,8 +28,11 @@ namespace rc5d::kdtree5d {
 
 // Progress of a build, as the callback sees it.
 struct BuildProgress {
-    std::size_t cells = 0;   // candidate sets computed so far
-    std::size_t leaves = 0;  // of them, leaves
+    std::size_t cells = 0;             // candidate sets computed so far
+    std::size_t leaves = 0;            // of them, leaves
+    std::size_t queued = 0;            // cells whose candidate set is still to be computed
+    std::size_t set_size = 0;          // the candidate set of the cell just decided
+    std::size_t samples_rendered = 0;  // renders through the cache so far
 };
 
 struct BuildConfig {

@@ -264,6 +264,27 @@ TEST(BuildTree, CancellationThrowsInterrupted) {
     EXPECT_GT(calls, 0u);
 }
 
+TEST(BuildTree, ProgressCountsTheCellsDoneAndQueued) {
+    BuildConfig config = small_config(Strategy::kSize, 8);
+    std::vector<BuildProgress> seen;
+    config.progress = [&](const BuildProgress& p) { seen.push_back(p); };
+    BuildStats stats;
+    const scene::Scene scene = small_scene();
+    (void)build_tree(scene, config, &stats);
+    ASSERT_FALSE(seen.empty());
+    // One call per cell decided; the last finds nothing left to compute.
+    EXPECT_EQ(seen.size(), stats.cells);
+    EXPECT_EQ(seen.back().cells, stats.cells);
+    EXPECT_EQ(seen.back().queued, 0u);
+    EXPECT_EQ(seen.back().samples_rendered, stats.samples_rendered);
+    for (std::size_t k = 0; k < seen.size(); ++k) {
+        EXPECT_LE(seen[k].set_size, scene.triangle_count());
+        if (k > 0) {
+            EXPECT_GE(seen[k].samples_rendered, seen[k - 1].samples_rendered);
+        }
+    }
+}
+
 TEST(BuildTree, RefusesBadConfig) {
     BuildConfig config = small_config(Strategy::kSize, 8);
     config.threads = -1;
