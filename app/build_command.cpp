@@ -9,6 +9,7 @@
 // temporary is left either way.
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -100,8 +101,9 @@ void end_if_stopped() {
 
 // Progress -----------------------------------------------------------------------
 
-// "build: 1234 cells computed, 567 leaves, 12 s" on a terminal, a few times a
-// second (the number of cells still to come is not known ahead).
+// "build: 1234 cells done, 56 queued, 567 leaves; candidates ...; 12 s" on a
+// terminal, a few times a second. No time left: how many cells are still to
+// come is not known ahead (the queue grows as cells split).
 class BuildProgressLine {
 public:
     explicit BuildProgressLine(bool enabled)
@@ -112,14 +114,18 @@ public:
     // BuildConfig::progress calls it one call at a time.
     void update(const kdtree5d::BuildProgress& p) {
         if (!enabled_) return;
+        largest_ = std::max(largest_, p.set_size);
         const auto now = std::chrono::steady_clock::now();
         if (now - start_ < std::chrono::seconds(1)) return;
         if (drawn_ && now - last_ < std::chrono::milliseconds(200)) return;
         last_ = now;
         drawn_ = true;
         const double elapsed = std::chrono::duration<double>(now - start_).count();
-        std::fprintf(stderr, "\r\033[Kbuild: %zu cells computed, %zu leaves, %.0f s", p.cells,
-                     p.leaves, elapsed);
+        std::fprintf(stderr,
+                     "\r\033[Kbuild: %zu cells done, %zu queued, %zu leaves; candidates %zu "
+                     "(largest %zu); %zu samples rendered; %.0f s",
+                     p.cells, p.queued, p.leaves, p.set_size, largest_, p.samples_rendered,
+                     elapsed);
         std::fflush(stderr);
     }
 
@@ -127,6 +133,7 @@ private:
     bool enabled_;
     std::chrono::steady_clock::time_point start_, last_;
     bool drawn_ = false;
+    std::size_t largest_ = 0;
 };
 
 // The command --------------------------------------------------------------------
