@@ -143,4 +143,19 @@ inline Measurement measure(const SamplingConfig& config, int cells, int rays, st
     return m;
 }
 
+// A candidate set's result that must not change between runs, thread
+// counts, targets or cache settings: its ids and what every held sample saw.
+struct Digest {
+    std::vector<std::uint32_t> ids;
+    std::vector<std::vector<raster::ItemCount>> samples;
+    friend bool operator==(const Digest&, const Digest&) = default;
+};
+
+inline Digest digest(const CandidateSet& set) {
+    Digest d{set.ids, {}};
+    for (const auto& h : set.samples.points) d.samples.push_back(h.sample->items());
+    for (const auto& h : set.samples.areas) d.samples.push_back(h.sample->items());
+    return d;
+}
+
 }  // namespace rc5d::visibility::testing

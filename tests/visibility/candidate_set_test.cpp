@@ -32,6 +32,9 @@
 namespace rc5d::visibility {
 namespace {
 
+using testing::Digest;
+using testing::digest;
+
 using raster::ItemBuffer;
 using raster::ItemSet;
 using raster::SoftConfig;
@@ -390,20 +393,6 @@ std::vector<CellCase> determinism_cases() {
         }
     }
     return cases;
-}
-
-// What must not change: the ids, and the items every held sample saw.
-struct Digest {
-    std::vector<std::uint32_t> ids;
-    std::vector<std::vector<raster::ItemCount>> samples;
-    friend bool operator==(const Digest&, const Digest&) = default;
-};
-
-Digest digest(const CandidateSet& set) {
-    Digest d{set.ids, {}};
-    for (const auto& h : set.samples.points) d.samples.push_back(h.sample->items());
-    for (const auto& h : set.samples.areas) d.samples.push_back(h.sample->items());
-    return d;
 }
 
 std::vector<Digest> parallel_sets(const std::vector<CellCase>& cases, int threads) {

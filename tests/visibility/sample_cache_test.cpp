@@ -22,6 +22,9 @@
 namespace rc5d::visibility {
 namespace {
 
+using testing::Digest;
+using testing::digest;
+
 using raster::ItemBuffer;
 using raster::ItemSet;
 using raster::SoftRenderer;
@@ -40,20 +43,6 @@ struct TreeCell {
     CandidateSet set;
     SampleCache::Hold hold;
 };
-
-// What must not change: the ids, and the items every held sample saw.
-struct Digest {
-    std::vector<std::uint32_t> ids;
-    std::vector<std::vector<raster::ItemCount>> samples;
-    friend bool operator==(const Digest&, const Digest&) = default;
-};
-
-Digest digest(const CandidateSet& set) {
-    Digest d{set.ids, {}};
-    for (const auto& h : set.samples.points) d.samples.push_back(h.sample->items());
-    for (const auto& h : set.samples.areas) d.samples.push_back(h.sample->items());
-    return d;
-}
 
 // Every cell of the +X root's tree to `depth`, splitting dimension
 // (depth + seed) % 5 at each level (a naive subdivision, paper 3.2.2), level
