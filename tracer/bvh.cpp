@@ -375,14 +375,27 @@ inline bool intersect_box(const Aabb& box, const SlabRay& r, float tmax) {
 
 // Bvh ----------------------------------------------------------------------------
 
-Bvh::Bvh(const scene::Scene& scene, const BvhConfig& config) {
+namespace {
+
+std::vector<std::uint32_t> all_ids(const scene::Scene& scene) {
+    std::vector<std::uint32_t> ids(scene.triangle_count());
+    for (std::uint32_t id = 0; id < scene.triangle_count(); ++id) ids[id] = id;
+    return ids;
+}
+
+}  // namespace
+
+Bvh::Bvh(const scene::Scene& scene, const BvhConfig& config) : Bvh(scene, all_ids(scene), config) {}
+
+Bvh::Bvh(const scene::Scene& scene, std::span<const std::uint32_t> ids, const BvhConfig& config) {
     RC5D_CHECK(config.bins >= 2 && config.bins <= kMaxBins);
     RC5D_CHECK(config.max_leaf_size >= 1 && config.max_leaf_size <= static_cast<int>(kMaxLeafSize));
     RC5D_CHECK_LT(scene.triangle_count(), kMaxTriangles);
 
     std::vector<PrimRef> prims;
-    prims.reserve(scene.triangle_count() - scene.degenerate_count());
-    for (std::uint32_t id = 0; id < scene.triangle_count(); ++id) {
+    prims.reserve(ids.size());
+    for (const std::uint32_t id : ids) {
+        RC5D_CHECK_LT(id, scene.triangle_count());
         if (scene.is_degenerate(id)) continue;
         PrimRef p;
         for (const glm::vec3& v : scene.vertices(id)) p.box.extend(v);

@@ -46,6 +46,11 @@ public:
     // Degenerate triangles are left out: nothing reports them as hit.
     // The same tree results for any number of threads.
     explicit Bvh(const scene::Scene& scene, const BvhConfig& config = {});
+    // Over the triangles `ids` of the scene only (any order, each once; the
+    // 5D tree's leaves use this for their candidates). Boxes are padded as
+    // for the whole scene.
+    Bvh(const scene::Scene& scene, std::span<const std::uint32_t> ids,
+        const BvhConfig& config = {});
 
     // The nearest hit in [ray.tmin, ray.tmax] (tmin >= 0), or no hit.
     // `stats` counts the triangle tests and node visits when given.
