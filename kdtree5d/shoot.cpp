@@ -1,0 +1,254 @@
+#include "kdtree5d/shoot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <unordered_map>
+#include <utility>
+
+#include <tbb/blocked_range.h>
+#include <tbb/combinable.h>
+#include <tbb/parallel_for.h>
+
+#include "common/check.h"
+#include "common/error.h"
+#include "kdtree5d/classify.h"
+#include "kdtree5d/file.h"
+#include "tracer/nearest_hit.h"
+#include "tracer/watertight.h"
+
+namespace rc5d::kdtree5d {
+
+namespace {
+
+// The BVH's conservative slab arithmetic (tracer/bvh.cpp), for one side of
+// a triangle's box: the hit point the watertight test reports lies within
+// 2^-18 of the scene's magnitude of the triangle's box, and scaling the
+// hit's distance by 1 + 2 gamma(3) covers the rounding of the bound's
+// subtraction, reciprocal and product (Ize 2013).
+constexpr float kPaddingScale = 0x1p-18f;
+constexpr float kRobustFar = 1.0f + 2.0f * (3.0f * 0x1p-24f) / (1.0f - 3.0f * 0x1p-24f);
+
+float magnitude_of(const Aabb& bounds) {
+    float magnitude = 0.0f;
+    for (int k = 0; k < 3; ++k) {
+        magnitude = std::max({magnitude, std::abs(bounds.lo[k]), std::abs(bounds.hi[k])});
+    }
+    return magnitude;
+}
+
+}  // namespace
+
+VisibilityTree::VisibilityTree(const scene::Scene& scene, Tree5D tree, const std::string& source,
+                               const ShootConfig& config)
+    : tree_(std::move(tree)), config_(config) {
+    if (tree_.scene_hash != scene.hash() || tree_.triangle_count != scene.triangle_count()) {
+        throw_bad_input(source, "built for another scene (its scene hash " +
+                                    scene::hash_hex(tree_.scene_hash) + ", " +
+                                    std::to_string(tree_.triangle_count) + " triangles; " +
+                                    scene.source() + " has " + scene::hash_hex(scene.hash()) +
+                                    ", " + std::to_string(scene.triangle_count()) + ")");
+    }
+    magnitude_ = magnitude_of(scene.bounds());
+    padding_ = std::max(magnitude_ * kPaddingScale, std::numeric_limits<float>::min());
+
+    const std::size_t node_count = tree_.nodes.size();
+    split_.assign(node_count, 0.0);
+    leaf_block_.assign(node_count, 0);
+    // Per leaf, in depth-first pre-order from face 0: the split values of the
+    // inner nodes (the midpoint classify compares with), and one block of
+    // triangles per distinct (face, list), numbered in first-occurrence order.
+    std::unordered_map<std::uint64_t, std::uint32_t> block_of;
+    std::vector<std::pair<int, std::uint32_t>> blocks;  // (face, list)
+    std::vector<std::uint8_t> reached(node_count, 0);
+    for (int face = 0; face < 6; ++face) {
+        std::vector<std::pair<std::uint32_t, Cell5D>> stack{
+            {tree_.roots[std::size_t(face)], tree_.root_cell(face)}};
+        while (!stack.empty()) {
+            auto [index, cell] = stack.back();
+            stack.pop_back();
+            // A decoded file is validated (no node reachable twice); a tree
+            // made in memory is held to the same.
+            RC5D_CHECK(index < node_count && !reached[index]);
+            reached[index] = 1;
+            const Node& node = tree_.nodes[index];
+            if (node.leaf()) {
+                RC5D_CHECK(node.list < tree_.lists.size());
+                const std::uint64_t key = (std::uint64_t(face) << 32) | node.list;
+                const auto [it, fresh] = block_of.emplace(key, std::uint32_t(blocks.size()));
+                if (fresh) blocks.emplace_back(face, node.list);
+                leaf_block_[index] = it->second;
+                continue;
+            }
+            const Dim dim = Dim(node.dim);
+            const std::array<Cell5D, 2> halves = cell.split(dim);
+            split_[index] = halves[0].upper(dim);
+            stack.emplace_back(node.child[1], halves[1]);
+            stack.emplace_back(node.child[0], halves[0]);
+        }
+    }
+
+    // The blocks: each list's non-degenerate triangles, ordered by the
+    // lower bound of t along the face's axis (ties by id).
+    block_begin_.reserve(blocks.size() + 1);
+    block_begin_.push_back(0);
+    std::vector<std::pair<float, std::uint32_t>> sorted;
+    for (const auto& [face, list] : blocks) {
+        const int axis = face / 2;
+        const bool negative = (face & 1) != 0;
+        sorted.clear();
+        for (const std::uint32_t id : tree_.lists[list]) {
+            if (id >= scene.triangle_count() || scene.is_degenerate(id)) continue;
+            const auto v = scene.vertices(id);
+            const float lo = std::min({v[0][axis], v[1][axis], v[2][axis]});
+            const float hi = std::max({v[0][axis], v[1][axis], v[2][axis]});
+            // Signed so that ascending keys are ascending bounds: -(hi + pad)
+            // for faces looking down the axis.
+            sorted.emplace_back(negative ? -(hi + padding_) : lo - padding_, id);
+        }
+        std::sort(sorted.begin(), sorted.end());
+        for (const auto& [key, id] : sorted) {
+            const auto v = scene.vertices(id);
+            keys_.push_back(key);
+            triangles_.push_back(LeafTriangle{v[0], v[1], v[2], id});
+        }
+        RC5D_CHECK_LT(triangles_.size(), std::size_t{std::numeric_limits<std::uint32_t>::max()});
+        block_begin_.push_back(std::uint32_t(triangles_.size()));
+    }
+
+    // The large blocks' BVHs, each over its list (the same tree whichever
+    // thread builds it).
+    bvh_.resize(blocks.size());
+    tbb::parallel_for(std::size_t{0}, blocks.size(), [&](std::size_t b) {
+        if (block_begin_[b + 1] - block_begin_[b] < config_.bvh_min_candidates) return;
+        bvh_[b] = std::make_unique<tracer::Bvh>(scene, tree_.lists[blocks[b].second]);
+    });
+}
+
+std::size_t VisibilityTree::bvh_block_count() const {
+    return std::size_t(std::count_if(bvh_.begin(), bvh_.end(), [](const auto& b) { return b != nullptr; }));
+}
+
+VisibilityTree VisibilityTree::load(const scene::Scene& scene, const std::string& path,
+                                    const ShootConfig& config) {
+    return VisibilityTree(scene, load_rc5d(path, scene.hash()), path, config);
+}
+
+std::optional<VisibilityTree::Walk> VisibilityTree::walk(const Ray& ray) const {
+    const std::optional<RayPoint> p = ray_point(tree_, ray);
+    if (!p) return std::nullopt;
+    const DirectionCoordinates& dc = p->direction;
+    std::uint32_t index = tree_.roots[std::size_t(dc.face.face)];
+    std::uint32_t steps = 0;
+    while (!tree_.nodes[index].leaf()) {
+        const Node& node = tree_.nodes[index];
+        const Dim dim = Dim(node.dim);
+        const double x = dim == Dim::kU ? dc.u : dim == Dim::kV ? dc.v : p->origin[int(dim)];
+        // Cell5D's half-open rule, as classify: the midpoint is upper.
+        index = node.child[x < split_[index] ? 0 : 1];
+        ++steps;
+    }
+    return Walk{index, steps, dc.face.face};
+}
+
+std::optional<std::uint32_t> VisibilityTree::leaf_of(const Ray& ray) const {
+    const std::optional<Walk> w = walk(ray);
+    if (!w) return std::nullopt;
+    return w->node;
+}
+
+tracer::Hit VisibilityTree::intersect(const Ray& ray, ShootStats* stats) const {
+    tracer::Hit best;
+    const std::optional<Walk> w = walk(ray);
+    if (stats != nullptr) ++stats->rays;
+    if (!w) return best;
+
+    const std::uint32_t block = leaf_block_[w->node];
+    if (const tracer::Bvh* bvh = bvh_[block].get(); bvh != nullptr) {
+        tracer::RayStats bvh_stats;
+        best = bvh->closest_hit(ray, stats != nullptr ? &bvh_stats : nullptr);
+        if (stats != nullptr) {
+            ++stats->classified;
+            stats->classification_steps += w->steps;
+            stats->triangle_tests += bvh_stats.triangle_tests;
+            stats->bvh_node_visits += bvh_stats.node_visits;
+        }
+        return best;
+    }
+    const std::uint32_t begin = block_begin_[block], end = block_begin_[block + 1];
+    const tracer::WatertightRay wray(ray);
+    float tmax = ray.tmax;
+    std::uint32_t k = begin;
+    if (config_.order == CandidateOrder::kListOrder) {
+        for (; k < end; ++k) {
+            const LeafTriangle& tri = triangles_[k];
+            tracer::nearest_hit_step(wray, tri.a, tri.b, tri.c, tri.id, best, tmax);
+        }
+    } else {
+        // The ray's face is the one its leaf belongs to (its dominant axis,
+        // d[axis] of the face's sign), so the bound below is increasing in
+        // k. Rays from beyond the scene's magnitude round in proportion to
+        // their own coordinates: move the origin back as the BVH widens its
+        // boxes for them.
+        const int face = w->face;
+        const int axis = face / 2;
+        const float sign = (face & 1) != 0 ? -1.0f : 1.0f;
+        const float reach =
+            std::max({std::abs(ray.org.x), std::abs(ray.org.y), std::abs(ray.org.z)});
+        const float extra = std::max(0.0f, reach - magnitude_) * kPaddingScale;
+        const float org = sign * ray.org[axis] + extra;
+        const float inv = 1.0f / (sign * ray.dir[axis]);
+        for (; k < end; ++k) {
+            // Equal distance can still win on id: only a bound beyond the
+            // hit (scaled for rounding) ends the walk.
+            if ((keys_[k] - org) * inv > tmax * kRobustFar) break;
+            const LeafTriangle& tri = triangles_[k];
+            tracer::nearest_hit_step(wray, tri.a, tri.b, tri.c, tri.id, best, tmax);
+        }
+    }
+    if (stats != nullptr) {
+        ++stats->classified;
+        stats->classification_steps += w->steps;
+        stats->triangle_tests += k - begin;
+    }
+    return best;
+}
+
+void VisibilityTree::intersect(std::span<const Ray> rays, std::span<tracer::Hit> hits,
+                               ShootStats* stats) const {
+    RC5D_CHECK_EQ(rays.size(), hits.size());
+    tbb::combinable<ShootStats> totals;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.size(), 256),
+                      [&](const tbb::blocked_range<std::size_t>& range) {
+                          ShootStats local;
+                          for (std::size_t i = range.begin(); i != range.end(); ++i) {
+                              hits[i] = intersect(rays[i], &local);
+                          }
+                          totals.local() += local;
+                      });
+    if (stats != nullptr) {
+        totals.combine_each([&](const ShootStats& s) { *stats += s; });
+    }
+}
+
+tracer::Hit VisibilityTree::closest_hit(const Ray& ray, tracer::RayStats* stats) const {
+    if (stats == nullptr) return intersect(ray, nullptr);
+    ShootStats s;
+    const tracer::Hit hit = intersect(ray, &s);
+    stats->triangle_tests += s.triangle_tests;
+    stats->node_visits += s.classification_steps;
+    return hit;
+}
+
+std::size_t VisibilityTree::memory_bytes() const {
+    return split_.capacity() * sizeof(double) + leaf_block_.capacity() * sizeof(std::uint32_t) +
+           block_begin_.capacity() * sizeof(std::uint32_t) + keys_.capacity() * sizeof(float) +
+           triangles_.capacity() * sizeof(LeafTriangle) +
+           std::accumulate(bvh_.begin(), bvh_.end(), std::size_t{0},
+                           [](std::size_t sum, const std::unique_ptr<tracer::Bvh>& b) {
+                               return sum + (b != nullptr ? b->memory_bytes() : 0);
+                           });
+}
+
+}  // namespace rc5d::kdtree5d

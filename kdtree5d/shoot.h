@@ -1,0 +1,140 @@
+// 5D ray shooting (paper section 3, the query): classify the ray into its
+// leaf of the 5D tree, then test only that leaf's candidates, through the
+// exact reference's nearest-hit step (tracer/nearest_hit.h), so that the
+// answer is the nearest (t, id) among the candidates with the BVH's tie
+// rule. The only way it can differ from the exact reference is a triangle
+// the preprocess falsely excluded from the leaf (aggressive visibility,
+// paper 3.3); eval/ measures how often.
+//
+// The paper tests the candidates in no order (its Table 4: 595 tests per
+// ray). Here each leaf's triangles are laid out contiguously at load time,
+// sorted by a lower bound of t that holds for every ray of the leaf's
+// direction face: with dominant axis a and d[a] > 0, a triangle's points
+// have coordinate a at least lo_a (its box's lower side), so a ray from o
+// reaches it no earlier than (lo_a - o[a]) / d[a]; the order of lo_a is that
+// bound's order for every ray of the face. The walk stops as soon as the
+// next triangle's bound exceeds the hit found. Bounds are padded and
+// compared as conservatively as the BVH's slab tests (tracer/bvh.cpp), so
+// stopping never changes the answer; tests hold it to brute force over the
+// leaf's candidates on every ray of real scenes.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "common/ray.h"
+#include "kdtree5d/tree.h"
+#include "scene/scene.h"
+#include "tracer/accelerator.h"
+#include "tracer/bvh.h"
+#include "tracer/hit.h"
+
+namespace rc5d::kdtree5d {
+
+// What shooting cost, summed over rays.
+struct ShootStats {
+    std::uint64_t rays = 0;
+    std::uint64_t classified = 0;            // rays that fell in a leaf
+    std::uint64_t classification_steps = 0;  // inner nodes walked (one comparison each)
+    std::uint64_t triangle_tests = 0;
+    std::uint64_t bvh_node_visits = 0;  // in the leaves' BVHs
+
+    ShootStats& operator+=(const ShootStats& o) {
+        bvh_node_visits += o.bvh_node_visits;
+        rays += o.rays;
+        classified += o.classified;
+        classification_steps += o.classification_steps;
+        triangle_tests += o.triangle_tests;
+        return *this;
+    }
+};
+
+// How a leaf's candidates are searched (bench/shoot_bench.cpp measures the
+// choices against each other and against the BVH).
+enum class CandidateOrder : std::uint8_t {
+    kNearestFirst,  // by the lower bound of t, stopping early (the default)
+    kListOrder,     // every candidate, ids ascending (the paper's way)
+};
+struct ShootConfig {
+    CandidateOrder order = CandidateOrder::kNearestFirst;
+    // Leaves with at least this many candidates search them through a small
+    // BVH of their own (tracer::Bvh over the list) instead of the ordered
+    // walk; kNever turns that off. Measured on oa_dm5 and the rooms scene
+    // (bench/shoot_bench.cpp): see the figures in docs/results.md.
+    static constexpr std::uint32_t kNever = ~std::uint32_t{0};
+    std::uint32_t bvh_min_candidates = 48;
+};
+
+// A loaded .rc5d tree over its scene, ready to shoot. Immutable once built:
+// any number of threads may shoot through one VisibilityTree at once.
+class VisibilityTree final : public tracer::Accelerator {
+public:
+    // Throws rc5d::Error(kBadInput) naming `source` (the file) when the
+    // tree was built for another scene (hash or triangle count differ).
+    VisibilityTree(const scene::Scene& scene, Tree5D tree, const std::string& source = "the tree",
+                   const ShootConfig& config = {});
+    // load_rc5d, checked against the scene, then the above.
+    [[nodiscard]] static VisibilityTree load(const scene::Scene& scene, const std::string& path,
+                                             const ShootConfig& config = {});
+
+    // The nearest hit among the candidates of the ray's leaf in
+    // [ray.tmin, ray.tmax] (tmin >= 0); no hit when the ray falls in no
+    // leaf (it misses the root box, or has a zero or non-finite direction).
+    [[nodiscard]] tracer::Hit intersect(const Ray& ray, ShootStats* stats = nullptr) const;
+    // The same for every ray, in parallel (TBB); hits[i] answers rays[i].
+    void intersect(std::span<const Ray> rays, std::span<tracer::Hit> hits,
+                   ShootStats* stats = nullptr) const;
+
+    // tracer::Accelerator: node_visits counts classification steps.
+    [[nodiscard]] std::string_view name() const override { return "5d"; }
+    [[nodiscard]] tracer::Hit closest_hit(const Ray& ray, tracer::RayStats* stats) const override;
+
+    // The leaf node (an index into tree().nodes) that the ray falls in, the
+    // one classify() returns; nothing where classify gives nothing.
+    [[nodiscard]] std::optional<std::uint32_t> leaf_of(const Ray& ray) const;
+
+    [[nodiscard]] const Tree5D& tree() const { return tree_; }
+    [[nodiscard]] const ShootConfig& config() const { return config_; }
+    // Leaves' blocks (one per distinct face and list) and those with a BVH.
+    [[nodiscard]] std::size_t block_count() const { return block_begin_.size() - 1; }
+    [[nodiscard]] std::size_t bvh_block_count() const;
+    // The shooting structures (not the Tree5D itself).
+    [[nodiscard]] std::size_t memory_bytes() const;
+
+    // A triangle as the leaves store it: corners copied, id kept.
+    struct LeafTriangle {
+        glm::vec3 a, b, c;
+        std::uint32_t id;
+    };
+
+private:
+    // The leaf a ray point falls in, with the steps taken.
+    struct Walk {
+        std::uint32_t node;
+        std::uint32_t steps;
+        int face;
+    };
+    [[nodiscard]] std::optional<Walk> walk(const Ray& ray) const;
+
+    Tree5D tree_;
+    ShootConfig config_;
+    float padding_ = 0.0f;    // as the BVH pads its boxes
+    float magnitude_ = 0.0f;  // the scene's largest coordinate
+    // Inner nodes: the split's coordinate (the cell's midpoint along dim).
+    std::vector<double> split_;
+    // Leaves: their block of triangles, [block_begin_[b], block_begin_[b + 1]).
+    std::vector<std::uint32_t> leaf_block_;  // per node; blocks are per (face, list)
+    std::vector<std::uint32_t> block_begin_;
+    std::vector<float> keys_;  // per triangle: the padded lower side along the face's axis, signed
+    std::vector<LeafTriangle> triangles_;
+    // Per block: its BVH, or null where the ordered walk searches it.
+    std::vector<std::unique_ptr<tracer::Bvh>> bvh_;
+};
+
+}  // namespace rc5d::kdtree5d
