@@ -49,6 +49,7 @@ add_subdirectory(raster)
 add_subdirectory(tracer)
 add_subdirectory(visibility)
 add_subdirectory(kdtree5d)
+add_subdirectory(eval)
 add_subdirectory(app)
 
 if(RC5D_BUILD_TESTS)

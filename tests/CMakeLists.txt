@@ -60,10 +60,14 @@ target_link_libraries(visibility_tests PRIVATE rc5d_visibility)
 rc5d_add_test_binary(kdtree5d_tests LABEL unit TIMEOUT 300 SOURCES
     kdtree5d/build_test.cpp
     kdtree5d/classify_test.cpp
-    kdtree5d/file_test.cpp)
+    kdtree5d/file_test.cpp
+    kdtree5d/shoot_test.cpp)
 target_link_libraries(kdtree5d_tests PRIVATE rc5d_kdtree5d PkgConfig::XXHASH)
 # The file tests read the fuzz target's committed seed corpus.
 target_compile_definitions(kdtree5d_tests PRIVATE RC5D_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+rc5d_add_test_binary(eval_tests LABEL unit TIMEOUT 300 SOURCES eval/eval_test.cpp)
+target_link_libraries(eval_tests PRIVATE rc5d_eval)
 
 # The command line as a process.
 rc5d_add_test_binary(app_tests LABEL unit TIMEOUT 120 SOURCES app/cli_test.cpp)
