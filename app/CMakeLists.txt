@@ -4,12 +4,13 @@ add_executable(rc5d-cpu
     cell_command.cpp
     cli.cpp
     contact_sheet.cpp
+    eval_command.cpp
     gen_command.cpp
     info_command.cpp
     main.cpp
     render_command.cpp
     sampling_options.cpp
     tree_report.cpp)
-target_link_libraries(rc5d-cpu PRIVATE rc5d_kdtree5d rc5d_raster rc5d_tracer rc5d_visibility
+target_link_libraries(rc5d-cpu PRIVATE rc5d_eval rc5d_kdtree5d rc5d_raster rc5d_tracer rc5d_visibility
                                        CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(rc5d-cpu PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -82,5 +82,6 @@ Subcommand add_gen_command(CLI::App& app);
 Subcommand add_cell_command(CLI::App& app);
 Subcommand add_build_command(CLI::App& app);
 Subcommand add_info_command(CLI::App& app);
+Subcommand add_eval_command(CLI::App& app);
 
 }  // namespace rc5d::app

@@ -41,7 +41,8 @@ int run(int argc, char** argv) {
     app.set_version_flag("--version", std::string("rc5d-cpu ") + rc5d::kVersionString);
     std::vector<rc5d::app::Subcommand> commands = {
         rc5d::app::add_build_command(app), rc5d::app::add_info_command(app),
-        rc5d::app::add_render_command(app), rc5d::app::add_cell_command(app),
+        rc5d::app::add_render_command(app), rc5d::app::add_eval_command(app),
+        rc5d::app::add_cell_command(app),
         rc5d::app::add_gen_command(app)};
     std::string chosen = "rc5d-cpu";
     try {

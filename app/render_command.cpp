@@ -1,5 +1,6 @@
 // rc5d-cpu render: a picture of a scene from one viewpoint, by any of the
-// ray shooters or by the item-buffer rasteriser (and, later, the 5D tree).
+// ray shooters (naive, the BVH, the 5D tree of a .rc5d file) or by the
+// item-buffer rasteriser.
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include "app/cli.h"
 #include "common/error.h"
 #include "common/file_io.h"
+#include "kdtree5d/shoot.h"
 #include "raster/renderer.h"
 #include "raster/soft_renderer.h"
 #include "raster/view.h"
@@ -31,6 +33,7 @@ struct RenderOptions {
     std::string accel = "bvh";
     std::string backend = "soft";
     std::string gl_depth = "32f";
+    std::string vis;
     std::string views;
     int view_index = 0;
     std::string eye, dir, up;
@@ -102,7 +105,13 @@ int run_render(const RenderOptions& o, CLI::App& command) {
         throw_bad_input("--fovy", "applies to --eye only; a views file has its own");
     }
     if (use_raster && o.mode == "cost") {
-        throw_bad_input("--mode cost", "counts triangle tests of rays: use --accel naive or bvh");
+        throw_bad_input("--mode cost",
+                        "counts triangle tests of rays: use --accel naive, bvh or 5d");
+    }
+    if ((o.accel == "5d") != (command.count("--vis") > 0)) {
+        throw_bad_input(o.accel == "5d" ? "--accel 5d" : "--vis",
+                        o.accel == "5d" ? "needs --vis FILE.rc5d (rc5d-cpu build makes one)"
+                                        : "applies to --accel 5d only");
     }
     if (!use_raster && command.count("--backend") > 0) {
         throw_bad_input("--backend", "applies to --accel raster only");
@@ -121,7 +130,8 @@ int run_render(const RenderOptions& o, CLI::App& command) {
     if (!o.ids_out.empty()) check_output_path(o.ids_out);
     // An output over an input, or both outputs on one file, loses data.
     const NamedPath outputs[] = {{"-o", o.output}, {"--ids-out", o.ids_out}};
-    const NamedPath inputs[] = {{"the scene", o.scene}, {"the views", o.views}};
+    const NamedPath inputs[] = {
+        {"the scene", o.scene}, {"the views", o.views}, {"the visibility file", o.vis}};
     check_distinct_files(outputs, inputs);
 
     const auto load_start = std::chrono::steady_clock::now();
@@ -131,6 +141,9 @@ int run_render(const RenderOptions& o, CLI::App& command) {
     std::optional<raster::ItemSet> items;
     if (use_raster) {
         items.emplace(scene);
+    } else if (o.accel == "5d") {
+        accelerator =
+            std::make_unique<kdtree5d::VisibilityTree>(kdtree5d::VisibilityTree::load(scene, o.vis));
     } else if (o.accel == "naive") {
         accelerator = std::make_unique<tracer::NaiveAccelerator>(scene);
     } else {
@@ -169,6 +182,13 @@ int run_render(const RenderOptions& o, CLI::App& command) {
                         bvh->bvh().node_count(), bvh->bvh().leaf_count(), bvh->bvh().depth(),
                         double(bvh->bvh().memory_bytes()) / (1 << 20),
                         seconds(build_start, trace_start));
+        }
+        if (const auto* vt = dynamic_cast<const kdtree5d::VisibilityTree*>(accelerator.get())) {
+            std::printf("5d: %s, %zu nodes, %zu lists, %zu leaf blocks (%zu with a BVH), %.1f MiB, "
+                        "loaded in %.3f s\n",
+                        o.vis.c_str(), vt->tree().nodes.size(), vt->tree().lists.size(),
+                        vt->block_count(), vt->bvh_block_count(),
+                        double(vt->memory_bytes()) / (1 << 20), seconds(build_start, trace_start));
         }
         if (use_raster) {
             std::printf("raster: %s, %d x %d in %.3f s\n", renderer->name().data(), width, height,
@@ -232,11 +252,13 @@ Subcommand add_render_command(CLI::App& app) {
                       " GiB; only vertex positions are used)")
         ->required();
     c->add_option("--accel", options->accel,
-                  "naive (every triangle for every ray), bvh, or raster (the item-buffer "
-                  "rasteriser, see --backend)")
-        ->check(one_of({"naive", "bvh", "raster"}))
+                  "naive (every triangle for every ray), bvh, 5d (the 5D tree of --vis), or "
+                  "raster (the item-buffer rasteriser, see --backend)")
+        ->check(one_of({"naive", "bvh", "5d", "raster"}))
         ->capture_default_str();
     add_backend_options(*c, options->backend, options->gl_depth, "Rasteriser for --accel raster");
+    c->add_option("--vis", options->vis,
+                  "The 5D visibility file of the scene for --accel 5d (rc5d-cpu build)");
     c->add_option("--views", options->views, "Views file (px py pz dx dy dz ux uy uz fovy a line)");
     c->add_option("--view", options->view_index, "Which view of the file, from 0")
         ->transform(decimal_in(0, std::numeric_limits<int>::max()))

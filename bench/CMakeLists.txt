@@ -27,3 +27,10 @@ endif()
 
 add_executable(visibility_bench visibility_bench.cpp)
 target_link_libraries(visibility_bench PRIVATE rc5d_bench_support rc5d_visibility)
+
+add_executable(shoot_bench shoot_bench.cpp)
+target_link_libraries(shoot_bench PRIVATE rc5d_bench_support rc5d_kdtree5d)
+if(embree_FOUND)
+    target_compile_definitions(shoot_bench PRIVATE RC5D_HAVE_EMBREE)
+    target_link_libraries(shoot_bench PRIVATE embree)
+endif()

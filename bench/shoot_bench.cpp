@@ -1,0 +1,191 @@
+// 5D ray shooting against the BVH (and Embree 3 where installed) on the
+// same rays, one thread: Mrays/s and triangle tests per ray, for each way
+// of searching a leaf's candidates (kdtree5d/shoot.h):
+//   5d         the default: leaves with many candidates through a BVH of
+//              their own, the others by the lower bound of t, stopping early
+//   5d-ordered every leaf by the lower bound of t
+//   5d-list    every candidate of the leaf, ids ascending (the paper's way)
+// The ratio table after the run gives each against bvh.
+//
+// Trees: the project's rooms scene (gen rooms --rooms 2x2), built at the
+// start with the default sampling at depth 12, so that the benchmark runs
+// without ../shared; and any .rc5d files named in RC5D_SHOOT_BENCH_FILES as
+// "scene=FILE.rc5d,..." with `scene` a shared scene (scripts/table1.sh and
+// scripts/reproduce-paper.sh pass the trial-1 file of oa_dm5 so).
+// RC5D_SHOOT_BENCH_ROOMS=0 leaves the rooms tree out; RC5D_BENCH_ITERATIONS
+// fixes the iterations (for callgrind).
+//
+//   RC5D_SHOOT_BENCH_FILES=oa_dm5=t1.rc5d build/release/bench/shoot_bench
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bench_support.h"
+#include "kdtree5d/build.h"
+#include "kdtree5d/file.h"
+#include "kdtree5d/shoot.h"
+#include "scene/obj.h"
+#include "scene/rooms.h"
+#include "scene/views.h"
+#include "tracer/bvh.h"
+#include "tracer/ray_sets.h"
+
+#if defined(RC5D_HAVE_EMBREE)
+#include "embree_scene.h"
+#endif
+
+namespace rc5d::bench {
+namespace {
+
+struct BenchTree {
+    std::string name;
+    scene::Scene scene;
+    kdtree5d::Tree5D tree;
+    std::vector<Ray> primary, random;
+};
+
+constexpr std::size_t kRaysPerSet = 200000;
+
+void add_rays(BenchTree& b, const std::vector<scene::Viewpoint>& views) {
+    b.primary = tracer::sampled_primary_rays(views, 640, 480, kRaysPerSet, 1);
+    b.random = tracer::random_rays(b.scene, kRaysPerSet, 2);
+}
+
+std::vector<std::unique_ptr<BenchTree>> load_trees() {
+    std::vector<std::unique_ptr<BenchTree>> trees;
+    // RC5D_SHOOT_BENCH_ROOMS=0 leaves the rooms tree out (for profiling a
+    // named file alone).
+    const char* rooms_env = std::getenv("RC5D_SHOOT_BENCH_ROOMS");
+    if (rooms_env == nullptr || std::string(rooms_env) != "0") {
+        auto b = std::make_unique<BenchTree>();
+        scene::RoomsScene rooms = scene::generate_rooms({.rooms_x = 2, .rooms_y = 2});
+        b->name = "rooms2x2-d12";
+        b->scene = std::move(rooms.scene);
+        kdtree5d::BuildConfig config;
+        config.max_depth = 12;
+        std::fprintf(stderr, "building the rooms tree (depth 12)...\n");
+        b->tree = kdtree5d::build_tree(b->scene, config);
+        add_rays(*b, rooms.views);
+        trees.push_back(std::move(b));
+    }
+    const char* files = std::getenv("RC5D_SHOOT_BENCH_FILES");
+    std::stringstream list(files != nullptr ? files : "");
+    for (std::string item; std::getline(list, item, ',');) {
+        const std::size_t eq = item.find('=');
+        if (eq == std::string::npos) continue;
+        const std::string name = item.substr(0, eq);
+        const auto obj = shared_scene(name + ".obj");
+        if (!obj) {
+            std::fprintf(stderr, "skipping %s: no shared scene %s.obj\n", item.c_str(), name.c_str());
+            continue;
+        }
+        auto b = std::make_unique<BenchTree>();
+        b->name = name + "-" + std::filesystem::path(item.substr(eq + 1)).stem().string();
+        b->scene = scene::load_obj(*obj);
+        b->tree = kdtree5d::load_rc5d(item.substr(eq + 1), b->scene.hash());
+        add_rays(*b, scene::load_views(obj->parent_path() / (name + ".views")));
+        trees.push_back(std::move(b));
+    }
+    return trees;
+}
+
+void report(benchmark::State& state, std::size_t rays, std::uint64_t tests) {
+    const double n = double(rays);
+    state.counters["Mrays/s"] =
+        benchmark::Counter(n * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["tests/ray"] = double(tests) / (n * double(state.iterations()));
+}
+
+void bvh_trace(benchmark::State& state, const BenchTree* b, const std::vector<Ray>* rays) {
+    const tracer::Bvh bvh(b->scene);
+    tracer::RayStats stats;
+    std::size_t hits = 0;
+    for (auto _ : state) {
+        for (const Ray& ray : *rays) hits += bvh.closest_hit(ray, &stats).hit() ? 1 : 0;
+    }
+    benchmark::DoNotOptimize(hits);
+    report(state, rays->size(), stats.triangle_tests);
+}
+
+void five_d_trace(benchmark::State& state, const BenchTree* b, const std::vector<Ray>* rays,
+                  kdtree5d::ShootConfig config) {
+    const kdtree5d::VisibilityTree vt(b->scene, b->tree, b->name, config);
+    // A fast wrong kernel must not hide: every 97th ray against the
+    // default search, which the tests hold to brute force.
+    const kdtree5d::VisibilityTree reference(b->scene, b->tree, b->name);
+    for (std::size_t i = 0; i < rays->size(); i += 97) {
+        if (vt.intersect((*rays)[i]).id != reference.intersect((*rays)[i]).id) {
+            state.SkipWithError("5D searches disagree");
+            return;
+        }
+    }
+    kdtree5d::ShootStats stats;
+    std::size_t hits = 0;
+    for (auto _ : state) {
+        for (const Ray& ray : *rays) hits += vt.intersect(ray, &stats).hit() ? 1 : 0;
+    }
+    benchmark::DoNotOptimize(hits);
+    report(state, rays->size(), stats.triangle_tests);
+    state.counters["steps/ray"] =
+        double(stats.classification_steps) / (double(rays->size()) * double(state.iterations()));
+    state.counters["MiB"] = double(vt.memory_bytes()) / double(1 << 20);
+}
+
+#if defined(RC5D_HAVE_EMBREE)
+void embree_trace(benchmark::State& state, const BenchTree* b, const std::vector<Ray>* rays) {
+    const EmbreeScene e(b->scene);
+    std::size_t hits = 0;
+    for (auto _ : state) {
+        for (const Ray& ray : *rays) hits += e.closest(ray) != kNoItem ? 1 : 0;
+    }
+    benchmark::DoNotOptimize(hits);
+    state.counters["Mrays/s"] = benchmark::Counter(double(rays->size()) * 1e-6,
+                                                   benchmark::Counter::kIsIterationInvariantRate);
+}
+#endif
+
+}  // namespace
+}  // namespace rc5d::bench
+
+int main(int argc, char** argv) {
+    using namespace rc5d::bench;
+    using rc5d::kdtree5d::CandidateOrder;
+    using rc5d::kdtree5d::ShootConfig;
+    benchmark::Initialize(&argc, argv);
+    const auto trees = load_trees();
+    const benchmark::IterationCount fixed = fixed_iterations_from_env();
+    for (const auto& t : trees) {
+        const BenchTree* b = t.get();
+        for (const auto& [set, rays] :
+             {std::pair{"primary/", &b->primary}, std::pair{"random/", &b->random}}) {
+            const std::string key = std::string(set) + b->name;
+            auto add = [&](benchmark::internal::Benchmark* bm) {
+                bm->Unit(benchmark::kMillisecond);
+                if (fixed > 0) bm->Iterations(fixed);
+            };
+            add(benchmark::RegisterBenchmark(("bvh/" + key).c_str(), bvh_trace, b, rays));
+            add(benchmark::RegisterBenchmark(("5d/" + key).c_str(), five_d_trace, b, rays,
+                                             ShootConfig{}));
+            add(benchmark::RegisterBenchmark(
+                ("5d-ordered/" + key).c_str(), five_d_trace, b, rays,
+                ShootConfig{.order = CandidateOrder::kNearestFirst,
+                            .bvh_min_candidates = ShootConfig::kNever}));
+            add(benchmark::RegisterBenchmark(
+                ("5d-list/" + key).c_str(), five_d_trace, b, rays,
+                ShootConfig{.order = CandidateOrder::kListOrder,
+                            .bvh_min_candidates = ShootConfig::kNever}));
+#if defined(RC5D_HAVE_EMBREE)
+            add(benchmark::RegisterBenchmark(("embree/" + key).c_str(), embree_trace, b, rays));
+#endif
+        }
+    }
+    RatioReporter reporter("Mrays/s", "bvh");
+    benchmark::RunSpecifiedBenchmarks(&reporter);
+    benchmark::Shutdown();
+    return 0;
+}
