@@ -136,6 +136,17 @@ void five_d_trace(benchmark::State& state, const BenchTree* b, const std::vector
     state.counters["MiB"] = double(vt.memory_bytes()) / double(1 << 20);
 }
 
+// Load time: laying the leaves out and building their BVHs.
+void five_d_load(benchmark::State& state, const BenchTree* b, kdtree5d::ShootConfig config) {
+    std::size_t bytes = 0;
+    for (auto _ : state) {
+        const kdtree5d::VisibilityTree vt(b->scene, b->tree, b->name, config);
+        bytes = vt.memory_bytes();
+        benchmark::DoNotOptimize(bytes);
+    }
+    state.counters["MiB"] = double(bytes) / double(1 << 20);
+}
+
 #if defined(RC5D_HAVE_EMBREE)
 void embree_trace(benchmark::State& state, const BenchTree* b, const std::vector<Ray>* rays) {
     const EmbreeScene e(b->scene);
@@ -161,6 +172,15 @@ int main(int argc, char** argv) {
     const benchmark::IterationCount fixed = fixed_iterations_from_env();
     for (const auto& t : trees) {
         const BenchTree* b = t.get();
+        benchmark::RegisterBenchmark(("load/5d/" + b->name).c_str(), five_d_load, b, ShootConfig{})
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
+        benchmark::RegisterBenchmark(
+            ("load/5d-ordered/" + b->name).c_str(), five_d_load, b,
+            ShootConfig{.order = CandidateOrder::kNearestFirst,
+                        .bvh_min_candidates = ShootConfig::kNever})
+            ->Unit(benchmark::kMillisecond)
+            ->UseRealTime();
         for (const auto& [set, rays] :
              {std::pair{"primary/", &b->primary}, std::pair{"random/", &b->random}}) {
             const std::string key = std::string(set) + b->name;

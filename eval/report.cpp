@@ -47,6 +47,12 @@ nlohmann::ordered_json eval_json(const EvalResult& r) {
         groups.push_back({{"rays", g.rays}, {"wrong", g.wrong}, {"error", g.share()}});
     }
     j["groups"] = std::move(groups);
+    // The group (view) with the largest error, the first of equals.
+    std::size_t worst = 0;
+    for (std::size_t g = 1; g < r.groups.size(); ++g) {
+        if (r.groups[g].share() > r.groups[worst].share()) worst = g;
+    }
+    j["worst_group"] = worst;
     return j;
 }
 

@@ -16,7 +16,8 @@ namespace rc5d::eval {
 
 // DESIGN.md's keys (rays, views, rays_total, error, tests_per_ray,
 // speedup_vs_naive, rays_per_second with embree null when the build has no
-// Embree) and more: the per-group errors, one-thread and all-thread speeds.
+// Embree) and more: the per-group errors, the worst group's index
+// (worst_group), one-thread and all-thread speeds.
 [[nodiscard]] nlohmann::ordered_json eval_json(const EvalResult& result);
 
 // Table 3 (error over groups) and Table 4 (tests per ray, speed-ups, rays

@@ -51,11 +51,11 @@ VisibilityTree::VisibilityTree(const scene::Scene& scene, Tree5D tree, const std
                                     ", " + std::to_string(scene.triangle_count()) + ")");
     }
     magnitude_ = magnitude_of(scene.bounds());
+    float_box_ = Aabb{glm::vec3(tree_.root_lo), glm::vec3(tree_.root_hi)};
     padding_ = std::max(magnitude_ * kPaddingScale, std::numeric_limits<float>::min());
 
     const std::size_t node_count = tree_.nodes.size();
-    split_.assign(node_count, 0.0);
-    leaf_block_.assign(node_count, 0);
+    walk_.assign(node_count, WalkNode{});
     // Per leaf, in depth-first pre-order from face 0: the split values of the
     // inner nodes (the midpoint classify compares with), and one block of
     // triangles per distinct (face, list), numbered in first-occurrence order.
@@ -78,12 +78,12 @@ VisibilityTree::VisibilityTree(const scene::Scene& scene, Tree5D tree, const std
                 const std::uint64_t key = (std::uint64_t(face) << 32) | node.list;
                 const auto [it, fresh] = block_of.emplace(key, std::uint32_t(blocks.size()));
                 if (fresh) blocks.emplace_back(face, node.list);
-                leaf_block_[index] = it->second;
+                walk_[index].child[0] = it->second;
                 continue;
             }
             const Dim dim = Dim(node.dim);
             const std::array<Cell5D, 2> halves = cell.split(dim);
-            split_[index] = halves[0].upper(dim);
+            walk_[index] = WalkNode{halves[0].upper(dim), {node.child[0], node.child[1]}, node.dim};
             stack.emplace_back(node.child[1], halves[1]);
             stack.emplace_back(node.child[0], halves[0]);
         }
@@ -94,7 +94,23 @@ VisibilityTree::VisibilityTree(const scene::Scene& scene, Tree5D tree, const std
     block_begin_.reserve(blocks.size() + 1);
     block_begin_.push_back(0);
     std::vector<std::pair<float, std::uint32_t>> sorted;
+    // Blocks that get a BVH keep no copy of their own: their BVH's leaves
+    // read the scene's triangles from one shared array (by_id_).
+    const auto big = [&](std::uint32_t list) {
+        std::size_t count = 0;
+        for (const std::uint32_t id : tree_.lists[list]) {
+            count += id < scene.triangle_count() && !scene.is_degenerate(id) ? 1 : 0;
+        }
+        return count >= config_.bvh_min_candidates;
+    };
+    std::vector<std::uint8_t> with_bvh(blocks.size(), 0);
     for (const auto& [face, list] : blocks) {
+        const std::size_t b = block_begin_.size() - 1;
+        with_bvh[b] = big(list) ? 1 : 0;
+        if (with_bvh[b]) {
+            block_begin_.push_back(std::uint32_t(triangles_.size()));
+            continue;
+        }
         const int axis = face / 2;
         const bool negative = (face & 1) != 0;
         sorted.clear();
@@ -119,10 +135,12 @@ VisibilityTree::VisibilityTree(const scene::Scene& scene, Tree5D tree, const std
 
     // The large blocks' BVHs, each over its list (the same tree whichever
     // thread builds it).
+    by_id_ = tracer::Bvh::triangles_by_id(scene);
     bvh_.resize(blocks.size());
     tbb::parallel_for(std::size_t{0}, blocks.size(), [&](std::size_t b) {
-        if (block_begin_[b + 1] - block_begin_[b] < config_.bvh_min_candidates) return;
+        if (!with_bvh[b]) return;
         bvh_[b] = std::make_unique<tracer::Bvh>(scene, tree_.lists[blocks[b].second]);
+        bvh_[b]->share_triangles(by_id_.data());
     });
 }
 
@@ -136,17 +154,30 @@ VisibilityTree VisibilityTree::load(const scene::Scene& scene, const std::string
 }
 
 std::optional<VisibilityTree::Walk> VisibilityTree::walk(const Ray& ray) const {
-    const std::optional<RayPoint> p = ray_point(tree_, ray);
-    if (!p) return std::nullopt;
-    const DirectionCoordinates& dc = p->direction;
+    // The ray as a point of ray space, as ray_point() gives it; the common
+    // case, an origin in the box, without the entry point's arithmetic.
+    const glm::vec3& o = ray.org;
+    const glm::vec3& d = ray.dir;
+    RayPoint p;
+    if (float_box_.contains(o) && std::isfinite(d.x) && std::isfinite(d.y) && std::isfinite(d.z) &&
+        !(d.x == 0.0f && d.y == 0.0f && d.z == 0.0f)) {
+        for (int k = 0; k < 3; ++k) {
+            p.origin[k] = std::clamp(double(o[k]), tree_.root_lo[k], tree_.root_hi[k]);
+        }
+        p.direction = direction_coordinates(d);
+    } else {
+        const std::optional<RayPoint> entered = ray_point(tree_, ray);
+        if (!entered) return std::nullopt;
+        p = *entered;
+    }
+    const DirectionCoordinates& dc = p.direction;
+    // The point's coordinates in Dim order: x, y, z, u, v.
+    const double coordinate[kDims] = {p.origin.x, p.origin.y, p.origin.z, dc.u, dc.v};
     std::uint32_t index = tree_.roots[std::size_t(dc.face.face)];
     std::uint32_t steps = 0;
-    while (!tree_.nodes[index].leaf()) {
-        const Node& node = tree_.nodes[index];
-        const Dim dim = Dim(node.dim);
-        const double x = dim == Dim::kU ? dc.u : dim == Dim::kV ? dc.v : p->origin[int(dim)];
+    for (const WalkNode* node = &walk_[index]; node->dim != Node::kLeaf; node = &walk_[index]) {
         // Cell5D's half-open rule, as classify: the midpoint is upper.
-        index = node.child[x < split_[index] ? 0 : 1];
+        index = node->child[coordinate[node->dim] < node->split ? 0 : 1];
         ++steps;
     }
     return Walk{index, steps, dc.face.face};
@@ -164,7 +195,7 @@ tracer::Hit VisibilityTree::intersect(const Ray& ray, ShootStats* stats) const {
     if (stats != nullptr) ++stats->rays;
     if (!w) return best;
 
-    const std::uint32_t block = leaf_block_[w->node];
+    const std::uint32_t block = walk_[w->node].child[0];
     if (const tracer::Bvh* bvh = bvh_[block].get(); bvh != nullptr) {
         tracer::RayStats bvh_stats;
         best = bvh->closest_hit(ray, stats != nullptr ? &bvh_stats : nullptr);
@@ -242,9 +273,9 @@ tracer::Hit VisibilityTree::closest_hit(const Ray& ray, tracer::RayStats* stats)
 }
 
 std::size_t VisibilityTree::memory_bytes() const {
-    return split_.capacity() * sizeof(double) + leaf_block_.capacity() * sizeof(std::uint32_t) +
-           block_begin_.capacity() * sizeof(std::uint32_t) + keys_.capacity() * sizeof(float) +
+    return walk_.capacity() * sizeof(WalkNode) + block_begin_.capacity() * sizeof(std::uint32_t) + keys_.capacity() * sizeof(float) +
            triangles_.capacity() * sizeof(LeafTriangle) +
+           by_id_.capacity() * sizeof(tracer::Bvh::LeafTriangle) +
            std::accumulate(bvh_.begin(), bvh_.end(), std::size_t{0},
                            [](std::size_t sum, const std::unique_ptr<tracer::Bvh>& b) {
                                return sum + (b != nullptr ? b->memory_bytes() : 0);

@@ -28,6 +28,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "common/aabb.h"
 #include "common/ray.h"
 #include "kdtree5d/tree.h"
 #include "scene/scene.h"
@@ -108,10 +109,7 @@ public:
     [[nodiscard]] std::size_t memory_bytes() const;
 
     // A triangle as the leaves store it: corners copied, id kept.
-    struct LeafTriangle {
-        glm::vec3 a, b, c;
-        std::uint32_t id;
-    };
+    using LeafTriangle = tracer::Bvh::LeafTriangle;
 
 private:
     // The leaf a ray point falls in, with the steps taken.
@@ -126,15 +124,25 @@ private:
     ShootConfig config_;
     float padding_ = 0.0f;    // as the BVH pads its boxes
     float magnitude_ = 0.0f;  // the scene's largest coordinate
-    // Inner nodes: the split's coordinate (the cell's midpoint along dim).
-    std::vector<double> split_;
-    // Leaves: their block of triangles, [block_begin_[b], block_begin_[b + 1]).
-    std::vector<std::uint32_t> leaf_block_;  // per node; blocks are per (face, list)
+    Aabb float_box_;          // the root box in float, as classify's entry test uses
+    // The tree as the walk reads it: one 24-byte record a node, so that a
+    // step is one load. An inner node's split coordinate (its cell's
+    // midpoint along dim, the value classify compares with) and children;
+    // a leaf's block of triangles (dim = kLeaf).
+    struct WalkNode {
+        double split = 0.0;
+        std::uint32_t child[2] = {0, 0};  // a leaf: child[0] is its block
+        std::uint8_t dim = Node::kLeaf;
+    };
+    std::vector<WalkNode> walk_;
+    // Blocks are per (face, list): [block_begin_[b], block_begin_[b + 1]).
     std::vector<std::uint32_t> block_begin_;
     std::vector<float> keys_;  // per triangle: the padded lower side along the face's axis, signed
     std::vector<LeafTriangle> triangles_;
-    // Per block: its BVH, or null where the ordered walk searches it.
+    // Per block: its BVH, or null where the ordered walk searches it. The
+    // BVHs read their triangles from by_id_ (every triangle by id).
     std::vector<std::unique_ptr<tracer::Bvh>> bvh_;
+    std::vector<LeafTriangle> by_id_;
 };
 
 }  // namespace rc5d::kdtree5d

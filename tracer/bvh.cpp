@@ -427,7 +427,26 @@ Bvh::Bvh(const scene::Scene& scene, std::span<const std::uint32_t> ids, const Bv
 }
 
 std::size_t Bvh::memory_bytes() const {
-    return nodes_.size() * sizeof(Node) + triangles_.size() * sizeof(LeafTriangle);
+    return nodes_.size() * sizeof(Node) + triangles_.size() * sizeof(LeafTriangle) +
+           leaf_ids_.size() * sizeof(std::uint32_t);
+}
+
+std::vector<Bvh::LeafTriangle> Bvh::triangles_by_id(const scene::Scene& scene) {
+    std::vector<LeafTriangle> out(scene.triangle_count());
+    for (std::uint32_t id = 0; id < scene.triangle_count(); ++id) {
+        const auto v = scene.vertices(id);
+        out[id] = LeafTriangle{v[0], v[1], v[2], id};
+    }
+    return out;
+}
+
+void Bvh::share_triangles(const LeafTriangle* by_id) {
+    RC5D_CHECK(by_id != nullptr && shared_ == nullptr);
+    leaf_ids_.reserve(triangles_.size());
+    for (const LeafTriangle& t : triangles_) leaf_ids_.push_back(t.id);
+    triangles_.clear();
+    triangles_.shrink_to_fit();
+    shared_ = by_id;
 }
 
 std::uint64_t Bvh::structure_hash() const {
@@ -436,6 +455,7 @@ std::uint64_t Bvh::structure_hash() const {
     XXH64_update(state, &root_, sizeof root_);
     XXH64_update(state, nodes_.data(), nodes_.size() * sizeof(Node));
     XXH64_update(state, triangles_.data(), triangles_.size() * sizeof(LeafTriangle));
+    XXH64_update(state, leaf_ids_.data(), leaf_ids_.size() * sizeof(std::uint32_t));
     const std::uint64_t hash = XXH64_digest(state);
     XXH64_freeState(state);
     return hash;
@@ -503,7 +523,7 @@ inline void traverse(const std::vector<Bvh::Node>& nodes, Bvh::NodeRef root,
 
 }  // namespace
 
-template <bool kRefuseEdgeOn>
+template <bool kRefuseEdgeOn, bool kShared>
 Hit Bvh::closest_hit_impl(const Ray& ray, RayStats* stats) const {
     const WatertightRay wray(ray);
     Hit best;
@@ -513,7 +533,7 @@ Hit Bvh::closest_hit_impl(const Ray& ray, RayStats* stats) const {
              [&](std::uint32_t first, std::uint32_t count, float& limit) {
                  tests += count;
                  for (std::uint32_t k = first; k < first + count; ++k) {
-                     const LeafTriangle& tri = triangles_[k];
+                     const LeafTriangle& tri = kShared ? shared_[leaf_ids_[k]] : triangles_[k];
                      nearest_hit_step<kRefuseEdgeOn>(wray, tri.a, tri.b, tri.c, tri.id, best,
                                                      limit);
                  }
@@ -527,11 +547,13 @@ Hit Bvh::closest_hit_impl(const Ray& ray, RayStats* stats) const {
 }
 
 Hit Bvh::closest_hit(const Ray& ray, RayStats* stats) const {
-    return closest_hit_impl<true>(ray, stats);
+    return shared_ != nullptr ? closest_hit_impl<true, true>(ray, stats)
+                              : closest_hit_impl<true, false>(ray, stats);
 }
 
 Hit Bvh::closest_hit_accepting_edge_on(const Ray& ray, RayStats* stats) const {
-    return closest_hit_impl<false>(ray, stats);
+    return shared_ != nullptr ? closest_hit_impl<false, true>(ray, stats)
+                              : closest_hit_impl<false, false>(ray, stats);
 }
 
 bool Bvh::any_hit(const Ray& ray, RayStats* stats) const {
@@ -543,7 +565,8 @@ bool Bvh::any_hit(const Ray& ray, RayStats* stats) const {
              [&](std::uint32_t first, std::uint32_t count, float& limit) {
                  for (std::uint32_t k = first; k < first + count; ++k) {
                      ++tests;
-                     const LeafTriangle& tri = triangles_[k];
+                     const LeafTriangle& tri =
+                         shared_ != nullptr ? shared_[leaf_ids_[k]] : triangles_[k];
                      float t, u, v;
                      if (intersect_watertight(wray, tri.a, tri.b, tri.c, limit, t, u, v)) {
                          hit = true;

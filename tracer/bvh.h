@@ -91,12 +91,23 @@ public:
         std::uint32_t id;
     };
 
+    // Every triangle of the scene by id, as the leaves store them.
+    [[nodiscard]] static std::vector<LeafTriangle> triangles_by_id(const scene::Scene& scene);
+    // Lets the leaves read their triangles from `by_id` (triangles_by_id of
+    // the same scene, which must outlive this BVH) through 4-byte ids
+    // instead of copies of their own: many small BVHs over subsets of one
+    // scene (the 5D tree's leaves) then share one hot copy of the
+    // geometry. The answers stay the same bits.
+    void share_triangles(const LeafTriangle* by_id);
+
 private:
-    template <bool kRefuseEdgeOn>
+    template <bool kRefuseEdgeOn, bool kShared>
     [[nodiscard]] Hit closest_hit_impl(const Ray& ray, RayStats* stats) const;
 
     std::vector<Node> nodes_;
-    std::vector<LeafTriangle> triangles_;
+    std::vector<LeafTriangle> triangles_;   // empty once shared
+    std::vector<std::uint32_t> leaf_ids_;   // with shared triangles: the leaves' ids
+    const LeafTriangle* shared_ = nullptr;  // share_triangles()
     NodeRef root_ = 0;
     Aabb root_bounds_;
     float magnitude_ = 0.0f;  // the scene's largest coordinate (padding)
