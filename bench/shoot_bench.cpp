@@ -3,7 +3,10 @@
 // of searching a leaf's candidates (kdtree5d/shoot.h):
 //   5d         the default: leaves with many candidates through a BVH of
 //              their own, the others by the lower bound of t, stopping early
-//   5d-ordered every leaf by the lower bound of t
+//   5d-ordered every leaf by the lower bound of t, four triangles at once
+//   5d-ordered-scalar  the same, one triangle at a time
+//   5d-bvh-from-N  leaf BVHs from N candidates (the default's threshold
+//              measured against others)
 //   5d-list    every candidate of the leaf, ids ascending (the paper's way)
 // The ratio table after the run gives each against bvh.
 //
@@ -191,10 +194,21 @@ int main(int argc, char** argv) {
             add(benchmark::RegisterBenchmark(("bvh/" + key).c_str(), bvh_trace, b, rays));
             add(benchmark::RegisterBenchmark(("5d/" + key).c_str(), five_d_trace, b, rays,
                                              ShootConfig{}));
+            // The threshold of leaf BVHs, around the default.
+            for (const std::uint32_t from : {16u, 128u, 512u}) {
+                add(benchmark::RegisterBenchmark(
+                    ("5d-bvh-from-" + std::to_string(from) + "/" + key).c_str(), five_d_trace, b,
+                    rays, ShootConfig{.bvh_min_candidates = from}));
+            }
             add(benchmark::RegisterBenchmark(
                 ("5d-ordered/" + key).c_str(), five_d_trace, b, rays,
                 ShootConfig{.order = CandidateOrder::kNearestFirst,
                             .bvh_min_candidates = ShootConfig::kNever}));
+            add(benchmark::RegisterBenchmark(
+                ("5d-ordered-scalar/" + key).c_str(), five_d_trace, b, rays,
+                ShootConfig{.order = CandidateOrder::kNearestFirst,
+                            .bvh_min_candidates = ShootConfig::kNever,
+                            .simd = false}));
             add(benchmark::RegisterBenchmark(
                 ("5d-list/" + key).c_str(), five_d_trace, b, rays,
                 ShootConfig{.order = CandidateOrder::kListOrder,

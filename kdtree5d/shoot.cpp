@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numeric>
 #include <unordered_map>
@@ -17,6 +18,7 @@
 #include "kdtree5d/file.h"
 #include "tracer/nearest_hit.h"
 #include "tracer/watertight.h"
+#include "tracer/watertight4.h"
 
 namespace rc5d::kdtree5d {
 
@@ -108,7 +110,8 @@ VisibilityTree::VisibilityTree(const scene::Scene& scene, Tree5D tree, const std
         const std::size_t b = block_begin_.size() - 1;
         with_bvh[b] = big(list) ? 1 : 0;
         if (with_bvh[b]) {
-            block_begin_.push_back(std::uint32_t(triangles_.size()));
+            block_begin_.push_back(std::uint32_t(keys_.size()));
+            block_size_.push_back(0);
             continue;
         }
         const int axis = face / 2;
@@ -124,13 +127,31 @@ VisibilityTree::VisibilityTree(const scene::Scene& scene, Tree5D tree, const std
             sorted.emplace_back(negative ? -(hi + padding_) : lo - padding_, id);
         }
         std::sort(sorted.begin(), sorted.end());
-        for (const auto& [key, id] : sorted) {
-            const auto v = scene.vertices(id);
-            keys_.push_back(key);
-            triangles_.push_back(LeafTriangle{v[0], v[1], v[2], id});
+        // Groups of four in lanes; the last group's spare lanes are zeros
+        // (never read as hits) with keys of +infinity.
+        for (std::size_t k = 0; k < sorted.size(); k += 4) {
+            tracer::Triangle4& group = groups_.emplace_back();
+            std::memset(&group, 0, sizeof group);
+            for (std::size_t lane = 0; lane < 4; ++lane) {
+                if (k + lane >= sorted.size()) {
+                    keys_.push_back(std::numeric_limits<float>::infinity());
+                    group.id[lane] = kNoItem;
+                    continue;
+                }
+                const auto [key, id] = sorted[k + lane];
+                const auto v = scene.vertices(id);
+                for (int a = 0; a < 3; ++a) {
+                    group.a[a][lane] = v[0][a];
+                    group.b[a][lane] = v[1][a];
+                    group.c[a][lane] = v[2][a];
+                }
+                group.id[lane] = id;
+                keys_.push_back(key);
+            }
         }
-        RC5D_CHECK_LT(triangles_.size(), std::size_t{std::numeric_limits<std::uint32_t>::max()});
-        block_begin_.push_back(std::uint32_t(triangles_.size()));
+        RC5D_CHECK_LT(keys_.size(), std::size_t{std::numeric_limits<std::uint32_t>::max()});
+        block_begin_.push_back(std::uint32_t(keys_.size()));
+        block_size_.push_back(std::uint32_t(sorted.size()));
     }
 
     // The large blocks' BVHs, each over its list (the same tree whichever
@@ -207,15 +228,30 @@ tracer::Hit VisibilityTree::intersect(const Ray& ray, ShootStats* stats) const {
         }
         return best;
     }
-    const std::uint32_t begin = block_begin_[block], end = block_begin_[block + 1];
+    // Slots [begin, begin + size) of keys_, groups_[slot / 4] lane slot % 4.
+    const std::uint32_t begin = block_begin_[block];
+    const std::uint32_t size = block_size_[block];
     const tracer::WatertightRay wray(ray);
     float tmax = ray.tmax;
+    const bool simd = config_.simd;
+    // Tests group `g` of the block (the lanes that hold triangles).
+    const auto test_group = [&](std::uint32_t slot) {
+        const tracer::Triangle4& group = groups_[slot / 4];
+        const int count = int(std::min<std::uint32_t>(4, begin + size - slot));
+        if (simd) {
+            tracer::nearest_hit_step4(wray, group, count, best, tmax);
+            return;
+        }
+        for (int lane = 0; lane < count; ++lane) {
+            const glm::vec3 a(group.a[0][lane], group.a[1][lane], group.a[2][lane]);
+            const glm::vec3 b(group.b[0][lane], group.b[1][lane], group.b[2][lane]);
+            const glm::vec3 c(group.c[0][lane], group.c[1][lane], group.c[2][lane]);
+            tracer::nearest_hit_step(wray, a, b, c, group.id[lane], best, tmax);
+        }
+    };
     std::uint32_t k = begin;
     if (config_.order == CandidateOrder::kListOrder) {
-        for (; k < end; ++k) {
-            const LeafTriangle& tri = triangles_[k];
-            tracer::nearest_hit_step(wray, tri.a, tri.b, tri.c, tri.id, best, tmax);
-        }
+        for (; k < begin + size; k += 4) test_group(k);
     } else {
         // The ray's face is the one its leaf belongs to (its dominant axis,
         // d[axis] of the face's sign), so the bound below is increasing in
@@ -230,18 +266,19 @@ tracer::Hit VisibilityTree::intersect(const Ray& ray, ShootStats* stats) const {
         const float extra = std::max(0.0f, reach - magnitude_) * kPaddingScale;
         const float org = sign * ray.org[axis] + extra;
         const float inv = 1.0f / (sign * ray.dir[axis]);
-        for (; k < end; ++k) {
-            // Equal distance can still win on id: only a bound beyond the
-            // hit (scaled for rounding) ends the walk.
+        // A group's first key is its least: the walk stops at the first
+        // group whose bound lies beyond the hit. Equal distance can still
+        // win on id: only a bound beyond the hit (scaled for rounding) ends
+        // the walk.
+        for (; k < begin + size; k += 4) {
             if ((keys_[k] - org) * inv > tmax * kRobustFar) break;
-            const LeafTriangle& tri = triangles_[k];
-            tracer::nearest_hit_step(wray, tri.a, tri.b, tri.c, tri.id, best, tmax);
+            test_group(k);
         }
     }
     if (stats != nullptr) {
         ++stats->classified;
         stats->classification_steps += w->steps;
-        stats->triangle_tests += k - begin;
+        stats->triangle_tests += std::min(k, begin + size) - begin;
     }
     return best;
 }
@@ -273,8 +310,9 @@ tracer::Hit VisibilityTree::closest_hit(const Ray& ray, tracer::RayStats* stats)
 }
 
 std::size_t VisibilityTree::memory_bytes() const {
-    return walk_.capacity() * sizeof(WalkNode) + block_begin_.capacity() * sizeof(std::uint32_t) + keys_.capacity() * sizeof(float) +
-           triangles_.capacity() * sizeof(LeafTriangle) +
+    return walk_.capacity() * sizeof(WalkNode) +
+           (block_begin_.capacity() + block_size_.capacity()) * sizeof(std::uint32_t) +
+           keys_.capacity() * sizeof(float) + groups_.capacity() * sizeof(tracer::Triangle4) +
            by_id_.capacity() * sizeof(tracer::Bvh::LeafTriangle) +
            std::accumulate(bvh_.begin(), bvh_.end(), std::size_t{0},
                            [](std::size_t sum, const std::unique_ptr<tracer::Bvh>& b) {

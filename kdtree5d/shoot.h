@@ -35,6 +35,7 @@
 #include "tracer/accelerator.h"
 #include "tracer/bvh.h"
 #include "tracer/hit.h"
+#include "tracer/watertight4.h"
 
 namespace rc5d::kdtree5d {
 
@@ -70,6 +71,9 @@ struct ShootConfig {
     // (bench/shoot_bench.cpp): see the figures in docs/results.md.
     static constexpr std::uint32_t kNever = ~std::uint32_t{0};
     std::uint32_t bvh_min_candidates = 48;
+    // The ordered walk tests four triangles at once (tracer/watertight4.h,
+    // the same bits as the scalar test); false: one at a time.
+    bool simd = true;
 };
 
 // A loaded .rc5d tree over its scene, ready to shoot. Immutable once built:
@@ -137,8 +141,12 @@ private:
     std::vector<WalkNode> walk_;
     // Blocks are per (face, list): [block_begin_[b], block_begin_[b + 1]).
     std::vector<std::uint32_t> block_begin_;
-    std::vector<float> keys_;  // per triangle: the padded lower side along the face's axis, signed
-    std::vector<LeafTriangle> triangles_;
+    // Ordered blocks: per slot (four a group) the padded lower side of the
+    // triangle's box along the face's axis, signed (+infinity for a spare
+    // lane), and the triangles in groups of four lanes.
+    std::vector<float> keys_;
+    std::vector<tracer::Triangle4> groups_;
+    std::vector<std::uint32_t> block_size_;  // per block: its triangles (0: it has a BVH)
     // Per block: its BVH, or null where the ordered walk searches it. The
     // BVHs read their triangles from by_id_ (every triangle by id).
     std::vector<std::unique_ptr<tracer::Bvh>> bvh_;

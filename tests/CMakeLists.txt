@@ -47,7 +47,8 @@ rc5d_add_test_binary(tracer_tests LABEL unit TIMEOUT 180 SOURCES
     tracer/exact_reference_test.cpp
     tracer/ray_sets_test.cpp
     tracer/simd4_test.cpp
-    tracer/watertight_test.cpp)
+    tracer/watertight_test.cpp
+    tracer/watertight4_test.cpp)
 target_link_libraries(tracer_tests PRIVATE rc5d_tracer PkgConfig::XXHASH)
 
 rc5d_add_test_binary(visibility_tests LABEL unit TIMEOUT 180 SOURCES

@@ -1,4 +1,5 @@
-// Four-lane float vectors for the BVH's box tests: SSE2 (the x86-64
+// Four-lane float vectors for the BVH's box tests and the four-triangle
+// test (watertight4.h): SSE2 (the x86-64
 // baseline, no dispatch needed) where available, plain arrays elsewhere.
 // Both compute each lane exactly as the scalar expression would (IEEE
 // single precision, no fused operations; min/max return the second operand
@@ -10,6 +11,7 @@
 // run-time dispatch for 4 lanes that SSE2 always has.)
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 
 #if defined(__SSE2__)
@@ -32,11 +34,19 @@ struct vfloat4 {
     friend vfloat4 operator+(vfloat4 a, vfloat4 b) { return {_mm_add_ps(a.v, b.v)}; }
     friend vfloat4 operator-(vfloat4 a, vfloat4 b) { return {_mm_sub_ps(a.v, b.v)}; }
     friend vfloat4 operator*(vfloat4 a, vfloat4 b) { return {_mm_mul_ps(a.v, b.v)}; }
+    friend vfloat4 operator/(vfloat4 a, vfloat4 b) { return {_mm_div_ps(a.v, b.v)}; }
+    // |a|: the sign bit cleared, as std::abs does (NaN stays NaN).
+    friend vfloat4 abs(vfloat4 a) { return {_mm_andnot_ps(_mm_set1_ps(-0.0f), a.v)}; }
     friend vfloat4 min(vfloat4 a, vfloat4 b) { return {_mm_min_ps(a.v, b.v)}; }
     friend vfloat4 max(vfloat4 a, vfloat4 b) { return {_mm_max_ps(a.v, b.v)}; }
     // Bit i set where a[i] <= b[i].
     friend int less_equal_mask(vfloat4 a, vfloat4 b) {
         return _mm_movemask_ps(_mm_cmple_ps(a.v, b.v));
+    }
+    // Bit i set where a[i] < b[i], a[i] == b[i], a[i] > b[i] (false for NaN).
+    friend int less_mask(vfloat4 a, vfloat4 b) { return _mm_movemask_ps(_mm_cmplt_ps(a.v, b.v)); }
+    friend int equal_mask(vfloat4 a, vfloat4 b) {
+        return _mm_movemask_ps(_mm_cmpeq_ps(a.v, b.v));
     }
     void store(float* p) const { _mm_storeu_ps(p, v); }
 };
@@ -64,6 +74,12 @@ struct vfloat4 {
     friend vfloat4 operator*(vfloat4 a, vfloat4 b) {
         return zip(a, b, [](float x, float y) { return x * y; });
     }
+    friend vfloat4 operator/(vfloat4 a, vfloat4 b) {
+        return zip(a, b, [](float x, float y) { return x / y; });
+    }
+    friend vfloat4 abs(vfloat4 a) {
+        return zip(a, a, [](float x, float) { return std::fabs(x); });
+    }
     friend vfloat4 min(vfloat4 a, vfloat4 b) {
         return zip(a, b, [](float x, float y) { return x < y ? x : y; });
     }
@@ -73,6 +89,16 @@ struct vfloat4 {
     friend int less_equal_mask(vfloat4 a, vfloat4 b) {
         int m = 0;
         for (int i = 0; i < 4; ++i) m |= (a.v[i] <= b.v[i]) << i;
+        return m;
+    }
+    friend int less_mask(vfloat4 a, vfloat4 b) {
+        int m = 0;
+        for (int i = 0; i < 4; ++i) m |= (a.v[i] < b.v[i]) << i;
+        return m;
+    }
+    friend int equal_mask(vfloat4 a, vfloat4 b) {
+        int m = 0;
+        for (int i = 0; i < 4; ++i) m |= (a.v[i] == b.v[i]) << i;
         return m;
     }
     void store(float* p) const {

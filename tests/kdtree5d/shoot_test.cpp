@@ -61,6 +61,10 @@ Comparison compare_with_brute_force(const scene::Scene& scene, const Tree5D& tre
     const VisibilityTree list(scene, tree, "tree",
                               {.order = CandidateOrder::kListOrder,
                                .bvh_min_candidates = ShootConfig::kNever});
+    const VisibilityTree scalar(scene, tree, "tree",
+                                {.order = CandidateOrder::kNearestFirst,
+                                 .bvh_min_candidates = ShootConfig::kNever,
+                                 .simd = false});
     // The default: the larger leaves through BVHs of their own.
     const VisibilityTree mixed(scene, tree, "tree", {.bvh_min_candidates = 16});
     EXPECT_GT(mixed.bvh_block_count(), 0u);
@@ -88,8 +92,10 @@ Comparison compare_with_brute_force(const scene::Scene& scene, const Tree5D& tre
         const tracer::Hit a = nearest.intersect(ray, &c.nearest);
         const tracer::Hit b = list.intersect(ray, &c.list);
         const tracer::Hit m = mixed.intersect(ray, &c.mixed);
+        const tracer::Hit s = scalar.intersect(ray);
         c.hits += expected.hit() ? 1 : 0;
         const bool ok = same_hit(a, expected) && same_hit(b, expected) && same_hit(m, expected) &&
+                        same_hit(s, expected) &&
                         same_hit(batch[i], a);
         if (!ok && ++c.mismatches <= 5) {
             ADD_FAILURE() << "ray " << i << ": brute force " << expected.id << " at " << expected.t

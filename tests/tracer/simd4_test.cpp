@@ -52,19 +52,22 @@ template <typename V>
 std::vector<std::uint32_t> apply(const float* a, const float* b) {
     const V x = V::load(a), y = V::load(b);
     std::vector<std::uint32_t> out;
-    for (const V& r : {x + y, x - y, x * y, min(x, y), max(x, y), V::broadcast(a[1])}) {
+    for (const V& r :
+         {x + y, x - y, x * y, min(x, y), max(x, y), V::broadcast(a[1]), x / y, abs(x)}) {
         float lanes[4];
         r.store(lanes);
         for (const float f : lanes) out.push_back(bits(f));
     }
     out.push_back(std::uint32_t(less_equal_mask(x, y)));
+    out.push_back(std::uint32_t(less_mask(x, y)));
+    out.push_back(std::uint32_t(equal_mask(x, y)));
     return out;
 }
 
 // What each lane of each operation must be: the scalar expression.
 std::vector<std::uint32_t> scalar(const float* a, const float* b) {
     std::vector<std::uint32_t> out;
-    for (int op = 0; op < 6; ++op) {
+    for (int op = 0; op < 8; ++op) {
         for (int i = 0; i < 4; ++i) {
             const float x = a[i], y = b[i];
             const float r = op == 0   ? x + y
@@ -72,13 +75,19 @@ std::vector<std::uint32_t> scalar(const float* a, const float* b) {
                             : op == 2 ? x * y
                             : op == 3 ? (x < y ? x : y)
                             : op == 4 ? (x > y ? x : y)
-                                      : a[1];
+                            : op == 5 ? a[1]
+                            : op == 6 ? x / y
+                                      : std::abs(x);
             out.push_back(bits(r));
         }
     }
-    int mask = 0;
-    for (int i = 0; i < 4; ++i) mask |= (a[i] <= b[i]) << i;
-    out.push_back(std::uint32_t(mask));
+    int le = 0, lt = 0, eq = 0;
+    for (int i = 0; i < 4; ++i) {
+        le |= (a[i] <= b[i]) << i;
+        lt |= (a[i] < b[i]) << i;
+        eq |= (a[i] == b[i]) << i;
+    }
+    for (const int mask : {le, lt, eq}) out.push_back(std::uint32_t(mask));
     return out;
 }
 
@@ -100,7 +109,7 @@ TEST(Simd4, EveryLayerIsTheScalarExpressionBitForBit) {
                 float g, e;
                 std::memcpy(&g, &got[k], 4);
                 std::memcpy(&e, &expected[k], 4);
-                const bool nan_both = k + 1 < got.size() && std::isnan(g) && std::isnan(e);
+                const bool nan_both = k + 3 < got.size() && std::isnan(g) && std::isnan(e);
                 if (got[k] != expected[k] && !nan_both) return false;
             }
             return true;
