@@ -20,16 +20,28 @@ option(RC5D_LONG_TESTS "Register the long checks (a million BVH rays and more) w
 set(RC5D_SCENES_DIR "${PROJECT_SOURCE_DIR}/../shared/scenes" CACHE PATH
     "Folder with the shared third-party test scenes (tests skip them when absent)")
 
-# Every target of the project gets these through rc5d_options.
+# Every target of the project gets these through rc5d_options. The warnings
+# and -ffp-contract=off are ours alone ($<BUILD_INTERFACE>): a renderer that
+# links the installed package keeps its own flags. The contraction flag
+# matters where visibility is decided, and that happens in our compiled .cpp
+# files, not in the consumer's (docs/library.md).
 add_library(rc5d_options INTERFACE)
-target_compile_options(rc5d_options INTERFACE
+set(rc5d_own_flags
     -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion
     # Visibility decisions and file contents must not depend on whether the
     # compiler fused a multiply and an add (DESIGN.md, Determinism).
     -ffp-contract=off
     $<$<BOOL:${RC5D_WERROR}>:-Werror>)
+target_compile_options(rc5d_options INTERFACE "$<BUILD_INTERFACE:${rc5d_own_flags}>")
 target_compile_definitions(rc5d_options INTERFACE $<$<BOOL:${RC5D_DEBUG_CHECKS}>:RC5D_DEBUG_CHECKS>)
-target_include_directories(rc5d_options INTERFACE ${PROJECT_SOURCE_DIR})
+# Module headers are included by their folder ("kdtree5d/shoot.h").
+# Installed, the module folders live under include/rc5d/, so that they do
+# not land in the prefix's include/ itself.
+target_include_directories(rc5d_options INTERFACE
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+    $<INSTALL_INTERFACE:include/rc5d>)
+target_compile_features(rc5d_options INTERFACE cxx_std_20)
+set_target_properties(rc5d_options PROPERTIES EXPORT_NAME options)
 
 # Dependencies (Debian packages, installed by scripts/setup.sh) ---------------
 find_package(Threads REQUIRED)

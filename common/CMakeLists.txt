@@ -9,5 +9,6 @@ add_library(rc5d_common
     file_io.cpp
     ray_space.cpp
     text.cpp)
-target_include_directories(rc5d_common PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/generated)
+# Installed, version.h sits beside the other common/ headers (cmake/install.cmake).
+target_include_directories(rc5d_common PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)
 target_link_libraries(rc5d_common PUBLIC rc5d_options glm::glm)
