@@ -64,6 +64,16 @@ add_subdirectory(kdtree5d)
 add_subdirectory(eval)
 add_subdirectory(app)
 
+# The library as another renderer sees it: rc5d::rc5d is what shooting rays
+# through a .rc5d file needs (scene loading, the 5D tree, its file and
+# VisibilityTree) with the facade header include/rc5d/rc5d.h.
+add_library(rc5d INTERFACE)
+target_link_libraries(rc5d INTERFACE rc5d_kdtree5d)
+target_include_directories(rc5d INTERFACE
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:include>)
+add_library(rc5d::rc5d ALIAS rc5d)
+
 if(RC5D_BUILD_TESTS)
     enable_testing()
     add_subdirectory(tests)
