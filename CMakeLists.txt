@@ -17,6 +17,8 @@ option(RC5D_BUILD_BENCH "Build the Google Benchmark cases" ${PROJECT_IS_TOP_LEVE
 option(RC5D_DEBUG_CHECKS "Turn RC5D_DCHECKs on (the debug and asan presets do)" OFF)
 option(RC5D_FUZZ "Build the libFuzzer targets of the loaders (the fuzz preset, clang)" OFF)
 option(RC5D_LONG_TESTS "Register the long checks (a million BVH rays and more) with CTest" OFF)
+option(RC5D_BUILD_EXAMPLES "Build examples/ against the in-tree targets" ${PROJECT_IS_TOP_LEVEL})
+option(RC5D_INSTALL "Generate the install rules and the rc5d CMake package" ${PROJECT_IS_TOP_LEVEL})
 set(RC5D_SCENES_DIR "${PROJECT_SOURCE_DIR}/../shared/scenes" CACHE PATH
     "Folder with the shared third-party test scenes (tests skip them when absent)")
 
@@ -73,6 +75,10 @@ target_include_directories(rc5d INTERFACE
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:include>)
 add_library(rc5d::rc5d ALIAS rc5d)
+
+if(RC5D_INSTALL)
+    include(cmake/install.cmake)
+endif()
 
 if(RC5D_BUILD_TESTS)
     enable_testing()
