@@ -98,3 +98,21 @@ target_link_libraries(raster_differential_tests PRIVATE rc5d_raster rc5d_tracer)
 rc5d_add_test_binary(visibility_differential_tests LABEL differential TIMEOUT 300 SOURCES
     visibility/backend_test.cpp)
 target_link_libraries(visibility_differential_tests PRIVATE rc5d_visibility)
+
+# The installed package, as another renderer uses it: examples/ built
+# against `cmake --install` of this build (tests/install/install_test.cmake).
+if(RC5D_INSTALL)
+    add_test(NAME Install.ExampleBuildsAndShootsAgainstPackage
+             COMMAND ${CMAKE_COMMAND}
+                     -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                     -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/tmp/install_package
+                     -DGENERATOR=${CMAKE_GENERATOR}
+                     -DBUILD_TYPE=${CMAKE_BUILD_TYPE}
+                     -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
+                     "-DCXX_FLAGS=${CMAKE_CXX_FLAGS}"
+                     "-DLINKER_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
+                     -P ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.cmake)
+    set_tests_properties(Install.ExampleBuildsAndShootsAgainstPackage PROPERTIES
+                         LABELS unit TIMEOUT 240)
+endif()
