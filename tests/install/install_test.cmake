@@ -41,7 +41,19 @@ file(MAKE_DIRECTORY ${WORK_DIR})
 set(prefix ${WORK_DIR}/prefix)
 
 # Install ----------------------------------------------------------------------
+# cmake --install always writes install_manifest.txt into the build folder;
+# a real install's manifest (what `xargs rm < install_manifest.txt` takes
+# away) is put back as it was, and none is left where there was none.
+set(manifest ${BUILD_DIR}/install_manifest.txt)
+if(EXISTS ${manifest})
+    file(COPY_FILE ${manifest} ${WORK_DIR}/install_manifest.before)
+endif()
 run(EXPECT 0 COMMAND ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+if(EXISTS ${WORK_DIR}/install_manifest.before)
+    file(RENAME ${WORK_DIR}/install_manifest.before ${manifest})
+else()
+    file(REMOVE ${manifest})
+endif()
 foreach(file include/rc5d/rc5d.h include/rc5d/common/version.h include/rc5d/common/ray.h
              include/rc5d/kdtree5d/shoot.h include/rc5d/tracer/hit.h bin/rc5d-cpu)
     if(NOT EXISTS ${prefix}/${file})
