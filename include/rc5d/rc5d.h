@@ -99,8 +99,7 @@ inline void save_tree(const std::filesystem::path& path, const Tree5D& tree) {
 // The tree of `path`, checked against `scene` and ready to shoot. Throws
 // kBadInput when the file is unreadable or not valid .rc5d, or was built
 // for another scene.
-[[nodiscard]] inline VisibilityTree load_tree(const Scene& scene,
-                                              const std::filesystem::path& path,
+[[nodiscard]] inline VisibilityTree load_tree(const Scene& scene, const std::filesystem::path& path,
                                               const ShootConfig& config = {}) {
     return VisibilityTree::load(scene, path.string(), config);
 }
