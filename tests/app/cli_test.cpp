@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
@@ -26,8 +27,11 @@
 #include "kdtree5d/build.h"
 #include "kdtree5d/classify.h"
 #include "kdtree5d/file.h"
+#include "kdtree5d/shoot.h"
 #include "raster/soft_renderer.h"
+#include "scene/camera.h"
 #include "scene/obj.h"
+#include "scene/views.h"
 #include "test_support.h"
 #include "visibility/box_overlap.h"
 #include "visibility/root_box.h"
@@ -1141,4 +1145,104 @@ TEST_F(BuildCli, AStopSignalEndsTheBuildWithNoFileLeft) {
         EXPECT_LT(waited, 1.5);
         EXPECT_EQ(listing(big.path()), (std::vector<std::string>{"big.obj", "big.views"}));
     }
+}
+
+// 5D shooting on the command line: render --accel 5d gives the picture the
+// library's VisibilityTree gives, and eval's report carries DESIGN.md's
+// keys with figures that hold together.
+TEST_F(BuildCli, RenderAndEvalShootThroughTheFile) {
+    const std::string vis = dir_ / "t.rc5d";
+    ASSERT_EQ(build(vis, {"--quiet"}).exit_code, 0);
+    const std::string views = dir_ / "small.views";
+    const std::string png = dir_ / "5d.png", ids = dir_ / "5d.u32";
+    const RunResult r = run({"render", scene_, "--accel", "5d", "--vis", vis, "--views", views,
+                             "--size", "48x32", "-o", png, "--ids-out", ids, "--info"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.out.find("5d: "), std::string::npos) << r.out;
+    // The library's answer for every pixel.
+    const rc5d::scene::Scene scene = rc5d::scene::load_obj(scene_);
+    const rc5d::kdtree5d::VisibilityTree tree = rc5d::kdtree5d::VisibilityTree::load(scene, vis);
+    const rc5d::scene::PinholeCamera camera(rc5d::scene::load_views(views)[0], 48, 32);
+    const std::string raw = slurp(ids);
+    ASSERT_EQ(raw.size(), 48u * 32u * 4u);
+    std::size_t same = 0;
+    for (int j = 0; j < 32; ++j) {
+        for (int i = 0; i < 48; ++i) {
+            std::uint32_t id;
+            std::memcpy(&id, raw.data() + 4 * (std::size_t(j) * 48 + std::size_t(i)), 4);
+            same += id == tree.intersect(camera.ray(i, j)).id ? 1 : 0;
+        }
+    }
+    EXPECT_EQ(same, 48u * 32u);
+    EXPECT_EQ(run({"render", scene_, "--accel", "5d", "--vis", vis, "--views", views, "--size",
+                   "16x16", "--mode", "cost", "-o", png})
+                  .exit_code,
+              0);
+
+    const std::string report = dir_ / "eval.json", diff = dir_ / "diff";
+    const RunResult e = run({"eval", scene_, vis, "--views", views, "--size", "32x24", "--report",
+                             report, "--diff-dir", diff, "--no-timing"});
+    ASSERT_EQ(e.exit_code, 0) << e.err;
+    EXPECT_NE(e.out.find("| Min. | Max. | Ave. | St. Dev. |"), std::string::npos) << e.out;
+    const auto j = nlohmann::json::parse(slurp(report));
+    const std::size_t view_count = rc5d::scene::load_views(views).size();
+    EXPECT_EQ(j["rays"], "primary");
+    EXPECT_EQ(j["views"], view_count);
+    EXPECT_EQ(j["rays_total"], view_count * 32 * 24);
+    for (const char* key : {"min", "max", "avg", "std"}) EXPECT_TRUE(j["error"].contains(key));
+    EXPECT_LE(j["error"]["min"].get<double>(), j["error"]["avg"].get<double>());
+    EXPECT_LE(j["error"]["avg"].get<double>(), j["error"]["max"].get<double>());
+    EXPECT_EQ(j["tests_per_ray"]["naive"].get<double>(),
+              double(scene.triangle_count() - scene.degenerate_count()));
+    EXPECT_GT(j["speedup_vs_naive"]["5d"].get<double>(), 1.0);
+    EXPECT_TRUE(j["rays_per_second"].contains("embree"));
+    for (std::size_t v = 0; v < view_count; ++v) {
+        EXPECT_TRUE(std::filesystem::exists(diff + "/view-" + std::to_string(v) + ".png"));
+    }
+    // Diffuse and random rays run too; random rays have no pictures.
+    EXPECT_EQ(run({"eval", scene_, vis, "--views", views, "--size", "16x16", "--rays", "diffuse",
+                   "--no-timing"})
+                  .exit_code,
+              0);
+    expect_failure(run({"eval", scene_, vis, "--views", views, "--rays", "random", "--diff-dir",
+                        diff}),
+                   2, {"--diff-dir"});
+}
+
+TEST_F(BuildCli, EvalAndRenderRefuseBadFilesNamingThem) {
+    const std::string vis = dir_ / "t.rc5d";
+    ASSERT_EQ(build(vis, {"--quiet"}).exit_code, 0);
+    const std::string views = dir_ / "small.views";
+    // A file of another scene: both hashes in the message.
+    const std::string other = dir_ / "other.obj";
+    ASSERT_EQ(run({"gen", "rooms", "--rooms", "1x1", "--detail", "1", "-o", other}).exit_code, 0);
+    const RunResult wrong = run({"eval", other, vis, "--views", views});
+    expect_failure(wrong, 2, {"t.rc5d", "another scene"});
+    expect_failure(run({"render", other, "--accel", "5d", "--vis", vis, "--views", views, "-o",
+                        dir_ / "x.png"}),
+                   2, {"t.rc5d"});
+    EXPECT_FALSE(std::filesystem::exists(dir_ / "x.png"));
+    // A damaged file, a views file with an error, an empty one.
+    std::string bytes = slurp(vis);
+    bytes[bytes.size() / 3] = char(bytes[bytes.size() / 3] ^ 0x21);
+    write("damaged.rc5d", bytes);
+    expect_failure(run({"eval", scene_, dir_ / "damaged.rc5d", "--views", views}), 2,
+                   {"damaged.rc5d"});
+    write("bad.views", "0 0 0 1 0 0 0 0 1 sixty\n");
+    expect_failure(run({"eval", scene_, vis, "--views", dir_ / "bad.views"}), 2, {"bad.views"});
+    write("empty.views", "# nothing\n");
+    expect_failure(run({"eval", scene_, vis, "--views", dir_ / "empty.views"}), 2,
+                   {"empty.views"});
+    // No report is left by a failed run; usage errors name the option.
+    const std::string report = dir_ / "r.json";
+    expect_failure(run({"eval", scene_, vis, "--views", dir_ / "empty.views", "--report", report}),
+                   2, {"empty.views"});
+    EXPECT_FALSE(std::filesystem::exists(report));
+    expect_failure(run({"eval", scene_, vis, "--views", views, "--rays", "sideways"}), 2,
+                   {"--rays"});
+    expect_failure(run({"eval", scene_, vis}), 2, {"--views"});
+    expect_failure(run({"render", scene_, "--accel", "5d", "--views", views, "-o", dir_ / "x.png"}),
+                   2, {"--vis"});
+    expect_failure(run({"render", scene_, "--vis", vis, "--views", views, "-o", dir_ / "x.png"}),
+                   2, {"--vis"});
 }
