@@ -9,6 +9,7 @@
 #include <glm/geometric.hpp>
 #include <tbb/blocked_range.h>
 #include <tbb/combinable.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -216,7 +217,11 @@ EvalResult evaluate(const scene::Scene& scene, const tracer::Bvh& bvh,
     result.speedup_bvh = result.tests_bvh > 0.0 ? result.tests_naive / result.tests_bvh : 0.0;
     result.speedup_5d = result.tests_5d > 0.0 ? result.tests_naive / result.tests_5d : 0.0;
 
-    result.threads = tbb::this_task_arena::max_concurrency();
+    // All threads: what the arena has, within a global_control limit
+    // (rc5d-cpu eval --threads).
+    result.threads = int(std::min<std::size_t>(
+        std::size_t(tbb::this_task_arena::max_concurrency()),
+        tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
     if (config.measure_speed) {
         const auto by_bvh = [&](const Ray& r) { return bvh.closest_hit(r); };
         const auto by_5d = [&](const Ray& r) { return tree.intersect(r); };

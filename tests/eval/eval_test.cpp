@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "eval/report.h"
+#include <tbb/global_control.h>
 #include "kdtree5d/build.h"
 #include "scene/camera.h"
 #include "scene/rooms.h"
@@ -227,6 +228,36 @@ TEST(Eval, TellsAFinePreprocessFromACoarseOne) {
     EXPECT_LT(f.avg, 0.002);
     EXPECT_GT(c.avg, 3.0 * f.avg);
     EXPECT_GT(c.avg, 0.002);
+}
+
+// Every figure but the rates is the same on one thread and on two, run
+// after run (the parallel work is over independent rays).
+TEST(Eval, FiguresDoNotDependOnTheThreadCount) {
+    const scene::RoomsScene rooms =
+        scene::generate_rooms(scene::RoomsConfig{.rooms_x = 1, .rooms_y = 2, .seed = 3, .detail = 1});
+    const tracer::Bvh bvh(rooms.scene);
+    kdtree5d::BuildConfig build;
+    build.max_depth = 6;
+    build.sampling.sample_depth = 1;
+    build.sampling.resolution = 16;
+    const kdtree5d::VisibilityTree tree(rooms.scene, kdtree5d::build_tree(rooms.scene, build));
+    EvalConfig config;
+    config.width = config.height = 48;
+    config.measure_speed = false;
+    for (const RayKind kind : {RayKind::kPrimary, RayKind::kDiffuse, RayKind::kRandom}) {
+        config.rays = kind;
+        const auto figures = [&](int threads) {
+            tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                      std::size_t(threads));
+            auto j = eval_json(evaluate(rooms.scene, bvh, tree, rooms.views, config));
+            EXPECT_EQ(j["rays_per_second_all_threads"]["threads"], threads);
+            j.erase("rays_per_second_all_threads");  // names the thread count
+            return j.dump();
+        };
+        const std::string one = figures(1);
+        EXPECT_EQ(one, figures(2)) << ray_kind_name(kind);
+        EXPECT_EQ(one, figures(2)) << ray_kind_name(kind);
+    }
 }
 
 }  // namespace
