@@ -165,7 +165,7 @@ for trial in "${chosen[@]}"; do
         echo "| Mrays/s | $(awk -v x="$b1" 'BEGIN{printf "%.2f", x / 1e6}') | $(awk -v x="$f1" 'BEGIN{printf "%.2f", x / 1e6}') | $(awk -v a="$f1" -v b="$b1" 'BEGIN{printf "%.2f", a / b}') | $(awk -v x="$(json_value "$primary" bvh rays_per_second_all_threads)" 'BEGIN{printf "%.2f", x / 1e6}') | $(awk -v x="$(json_value "$primary" 5d rays_per_second_all_threads)" 'BEGIN{printf "%.2f", x / 1e6}') |"
         if [ -n "$bench_table" ]; then
             echo
-            echo "\`bench/shoot_bench\` on 200,000 of the views' primary rays, one thread (Mrays/s; 5d-ordered and 5d-list are the other leaf searches):"
+            echo "\`bench/shoot_bench\` on 200,000 of the views' primary rays, one thread (Mrays/s):"
             echo
             echo '```'
             echo "$bench_table"
