@@ -200,6 +200,14 @@ int main(int argc, char** argv) {
                     ("5d-bvh-from-" + std::to_string(from) + "/" + key).c_str(), five_d_trace, b,
                     rays, ShootConfig{.bvh_min_candidates = from}));
             }
+            // Leaf BVHs with other leaf sizes and fewer bins.
+            for (const int leaf : {4, 15}) {
+                add(benchmark::RegisterBenchmark(
+                    ("5d-leaf-size-" + std::to_string(leaf) + "/" + key).c_str(), five_d_trace, b,
+                    rays, ShootConfig{.leaf_bvh = {.max_leaf_size = leaf}}));
+            }
+            add(benchmark::RegisterBenchmark(("5d-bins-8/" + key).c_str(), five_d_trace, b, rays,
+                                             ShootConfig{.leaf_bvh = {.bins = 8}}));
             add(benchmark::RegisterBenchmark(
                 ("5d-ordered/" + key).c_str(), five_d_trace, b, rays,
                 ShootConfig{.order = CandidateOrder::kNearestFirst,

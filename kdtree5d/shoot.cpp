@@ -160,7 +160,8 @@ VisibilityTree::VisibilityTree(const scene::Scene& scene, Tree5D tree, const std
     bvh_.resize(blocks.size());
     tbb::parallel_for(std::size_t{0}, blocks.size(), [&](std::size_t b) {
         if (!with_bvh[b]) return;
-        bvh_[b] = std::make_unique<tracer::Bvh>(scene, tree_.lists[blocks[b].second]);
+        bvh_[b] =
+            std::make_unique<tracer::Bvh>(scene, tree_.lists[blocks[b].second], config_.leaf_bvh);
         bvh_[b]->share_triangles(by_id_.data());
     });
 }

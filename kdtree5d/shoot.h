@@ -71,6 +71,9 @@ struct ShootConfig {
     // (bench/shoot_bench.cpp): see the figures in docs/results.md.
     static constexpr std::uint32_t kNever = ~std::uint32_t{0};
     std::uint32_t bvh_min_candidates = 48;
+    // How the leaves' BVHs are built (tracer::BvhConfig's defaults, the
+    // whole scene's BVH's).
+    tracer::BvhConfig leaf_bvh{};
     // The ordered walk tests four triangles at once (tracer/watertight4.h,
     // the same bits as the scalar test); false: one at a time.
     bool simd = true;
