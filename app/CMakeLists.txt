@@ -14,3 +14,11 @@ add_executable(rc5d-cpu
 target_link_libraries(rc5d-cpu PRIVATE rc5d_eval rc5d_kdtree5d rc5d_raster rc5d_tracer rc5d_visibility
                                        CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(rc5d-cpu PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# Embree, where installed, is the competitor whose rays per second eval
+# reports beside ours (eval/embree_scene.h); the libraries never need it.
+find_package(embree 3 QUIET)
+if(embree_FOUND)
+    target_compile_definitions(rc5d-cpu PRIVATE RC5D_HAVE_EMBREE)
+    target_link_libraries(rc5d-cpu PRIVATE embree)
+endif()

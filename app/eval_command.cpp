@@ -19,6 +19,10 @@
 #include "scene/views.h"
 #include "tracer/bvh.h"
 
+#if defined(RC5D_HAVE_EMBREE)
+#include "eval/embree_scene.h"
+#endif
+
 namespace rc5d::app {
 
 namespace {
@@ -68,6 +72,15 @@ int run_eval(const EvalOptions& o) {
     const scene::Scene scene = scene::load_obj(o.scene);
     const kdtree5d::VisibilityTree tree = kdtree5d::VisibilityTree::load(scene, o.vis);
     const tracer::Bvh bvh(scene);
+#if defined(RC5D_HAVE_EMBREE)
+    // The competitor on the same rays (not an answer eval checks: Embree
+    // is neither watertight nor of our tie rule).
+    std::optional<eval::EmbreeScene> embree;
+    if (config.measure_speed) {
+        embree.emplace(scene, std::span<const std::uint32_t>{}, "");
+        config.embree = [&embree](const Ray& ray) { return embree->closest(ray); };
+    }
+#endif
 
     Progress progress("eval: " + o.rays + " rays, views");
     std::vector<eval::GroupAnswers> answers;

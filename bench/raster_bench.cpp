@@ -35,11 +35,15 @@
 #include "raster/osmesa_renderer.h"
 #endif
 #if defined(RC5D_HAVE_EMBREE)
-#include "embree_scene.h"
+#include "eval/embree_scene.h"
 #endif
 
 namespace rc5d::bench {
 namespace {
+
+#if defined(RC5D_HAVE_EMBREE)
+using eval::EmbreeScene;
+#endif
 
 using raster::ItemBuffer;
 using raster::ItemSet;

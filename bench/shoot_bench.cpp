@@ -39,11 +39,15 @@
 #include "tracer/ray_sets.h"
 
 #if defined(RC5D_HAVE_EMBREE)
-#include "embree_scene.h"
+#include "eval/embree_scene.h"
 #endif
 
 namespace rc5d::bench {
 namespace {
+
+#if defined(RC5D_HAVE_EMBREE)
+using eval::EmbreeScene;
+#endif
 
 struct BenchTree {
     std::string name;

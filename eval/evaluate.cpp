@@ -230,6 +230,12 @@ EvalResult evaluate(const scene::Scene& scene, const tracer::Bvh& bvh,
         result.one_thread.five_d = rays_per_second(all_rays, 1, passes, by_5d);
         result.all_threads.bvh = rays_per_second(all_rays, result.threads, passes, by_bvh);
         result.all_threads.five_d = rays_per_second(all_rays, result.threads, passes, by_5d);
+        if (config.embree) {
+            const auto by_embree = [&](const Ray& r) { return tracer::Hit{config.embree(r)}; };
+            result.one_thread.embree = rays_per_second(all_rays, 1, passes, by_embree);
+            result.all_threads.embree =
+                rays_per_second(all_rays, result.threads, passes, by_embree);
+        }
     }
     return result;
 }

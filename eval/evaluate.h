@@ -51,6 +51,10 @@ struct EvalConfig {
     bool measure_speed = true;
     // Timing passes per shooter and thread count; the fastest is kept.
     int timing_passes = 3;
+    // Embree's rtcIntersect1 (eval/embree_scene.h), timed on the same rays
+    // where given: rc5d-cpu eval passes it when the build has Embree. It
+    // answers with the nearest triangle's id.
+    std::function<std::uint32_t(const Ray&)> embree;
 };
 
 // The answers of one group, for pictures and checks: per ray the
@@ -80,6 +84,7 @@ struct Summary {
 struct Speed {
     double bvh = 0.0;
     double five_d = 0.0;
+    std::optional<double> embree;  // when EvalConfig::embree is given
 };
 
 struct EvalResult {

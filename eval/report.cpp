@@ -35,12 +35,16 @@ nlohmann::ordered_json eval_json(const EvalResult& r) {
     j["speedup_vs_naive"] = {{"bvh", r.speedup_bvh}, {"5d", r.speedup_5d}};
     // DESIGN.md's key: the one-thread figures (the paper's were one
     // processor's); all threads come beside them.
-    j["rays_per_second"] = {
-        {"bvh", r.one_thread.bvh}, {"5d", r.one_thread.five_d}, {"embree", nullptr}};
+    const auto embree = [](const std::optional<double>& x) {
+        return x ? nlohmann::ordered_json(*x) : nlohmann::ordered_json(nullptr);
+    };
+    j["rays_per_second"] = {{"bvh", r.one_thread.bvh},
+                            {"5d", r.one_thread.five_d},
+                            {"embree", embree(r.one_thread.embree)}};
     j["rays_per_second_all_threads"] = {{"threads", r.threads},
                                         {"bvh", r.all_threads.bvh},
                                         {"5d", r.all_threads.five_d},
-                                        {"embree", nullptr}};
+                                        {"embree", embree(r.all_threads.embree)}};
     j["classification_steps_per_ray"] = r.classification_steps;
     nlohmann::ordered_json groups = nlohmann::ordered_json::array();
     for (const GroupError& g : r.groups) {
@@ -74,6 +78,10 @@ std::string eval_markdown(const EvalResult& r) {
          mrays(r.one_thread.bvh) + " | " + mrays(r.all_threads.bvh) + " |\n";
     s += "| 5D | " + format("%.2f", r.tests_5d) + " | " + format("%.2f", r.speedup_5d) + " | " +
          mrays(r.one_thread.five_d) + " | " + mrays(r.all_threads.five_d) + " |\n";
+    if (r.one_thread.embree && r.all_threads.embree) {
+        s += "| Embree | | | " + mrays(*r.one_thread.embree) + " | " + mrays(*r.all_threads.embree) +
+             " |\n";
+    }
     s += "\n5D: " + format("%.1f", r.classification_steps) +
          " classification steps per ray (one comparison each).\n";
     return s;

@@ -15,8 +15,8 @@
 namespace rc5d::eval {
 
 // DESIGN.md's keys (rays, views, rays_total, error, tests_per_ray,
-// speedup_vs_naive, rays_per_second with embree null when the build has no
-// Embree) and more: the per-group errors, the worst group's index
+// speedup_vs_naive, rays_per_second with embree null when no Embree was
+// timed) and more: the per-group errors, the worst group's index
 // (worst_group), one-thread and all-thread speeds.
 [[nodiscard]] nlohmann::ordered_json eval_json(const EvalResult& result);
 

@@ -1,4 +1,5 @@
-// Embree 3 as the competitor in the benchmarks: a scene built once from our
+// Embree 3 as the competitor in the benchmarks and in rc5d-cpu eval (header
+// only, so that the eval library itself does not need Embree): a scene built once from our
 // Scene (or a subset of its triangles), single rays and 16-ray packets.
 #pragma once
 
@@ -11,20 +12,25 @@
 #include "common/ray.h"
 #include "scene/scene.h"
 
-namespace rc5d::bench {
+namespace rc5d::eval {
 
 class EmbreeScene {
 public:
     // The triangles `ids` of `s` (all when empty), hits reported by their
     // ids in `s`. Degenerate triangles are left to Embree, which skips them.
-    explicit EmbreeScene(const scene::Scene& s, std::span<const std::uint32_t> ids = {}) {
+    // `device` is Embree's device configuration: "threads=1" (the
+    // benchmarks' single-thread builds) makes Embree limit TBB's
+    // parallelism to one thread for the whole process while the device
+    // lives (a tbb::global_control of its own); "" leaves it alone.
+    explicit EmbreeScene(const scene::Scene& s, std::span<const std::uint32_t> ids = {},
+                         const char* device = "threads=1") {
         if (ids.empty()) {
             all_.resize(s.triangle_count());
             for (std::uint32_t i = 0; i < s.triangle_count(); ++i) all_[i] = i;
             ids = all_;
         }
         ids_.assign(ids.begin(), ids.end());
-        device_ = rtcNewDevice("threads=1");
+        device_ = rtcNewDevice(device);
         scene_ = rtcNewScene(device_);
         RTCGeometry geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
         auto* vertices = static_cast<float*>(
@@ -116,4 +122,4 @@ private:
     RTCScene scene_ = nullptr;
 };
 
-}  // namespace rc5d::bench
+}  // namespace rc5d::eval
