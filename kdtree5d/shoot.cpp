@@ -16,31 +16,13 @@
 #include "common/error.h"
 #include "kdtree5d/classify.h"
 #include "kdtree5d/file.h"
+#include "tracer/conservative.h"
 #include "tracer/nearest_hit.h"
 #include "tracer/watertight.h"
 #include "tracer/watertight4.h"
 
 namespace rc5d::kdtree5d {
 
-namespace {
-
-// The BVH's conservative slab arithmetic (tracer/bvh.cpp), for one side of
-// a triangle's box: the hit point the watertight test reports lies within
-// 2^-18 of the scene's magnitude of the triangle's box, and scaling the
-// hit's distance by 1 + 2 gamma(3) covers the rounding of the bound's
-// subtraction, reciprocal and product (Ize 2013).
-constexpr float kPaddingScale = 0x1p-18f;
-constexpr float kRobustFar = 1.0f + 2.0f * (3.0f * 0x1p-24f) / (1.0f - 3.0f * 0x1p-24f);
-
-float magnitude_of(const Aabb& bounds) {
-    float magnitude = 0.0f;
-    for (int k = 0; k < 3; ++k) {
-        magnitude = std::max({magnitude, std::abs(bounds.lo[k]), std::abs(bounds.hi[k])});
-    }
-    return magnitude;
-}
-
-}  // namespace
 
 VisibilityTree::VisibilityTree(const scene::Scene& scene, Tree5D tree, const std::string& source,
                                const ShootConfig& config)
@@ -52,9 +34,11 @@ VisibilityTree::VisibilityTree(const scene::Scene& scene, Tree5D tree, const std
                                     scene.source() + " has " + scene::hash_hex(scene.hash()) +
                                     ", " + std::to_string(scene.triangle_count()) + ")");
     }
-    magnitude_ = magnitude_of(scene.bounds());
+    magnitude_ = tracer::magnitude_of(scene.bounds());
     float_box_ = Aabb{glm::vec3(tree_.root_lo), glm::vec3(tree_.root_hi)};
-    padding_ = std::max(magnitude_ * kPaddingScale, std::numeric_limits<float>::min());
+    // The BVH's padding (tracer/conservative.h): the hit point the
+    // watertight test reports lies within it of the triangle's box.
+    padding_ = tracer::box_padding(magnitude_);
 
     const std::size_t node_count = tree_.nodes.size();
     walk_.assign(node_count, WalkNode{});
@@ -262,9 +246,7 @@ tracer::Hit VisibilityTree::intersect(const Ray& ray, ShootStats* stats) const {
         const int face = w->face;
         const int axis = face / 2;
         const float sign = (face & 1) != 0 ? -1.0f : 1.0f;
-        const float reach =
-            std::max({std::abs(ray.org.x), std::abs(ray.org.y), std::abs(ray.org.z)});
-        const float extra = std::max(0.0f, reach - magnitude_) * kPaddingScale;
+        const float extra = tracer::extra_padding(ray, magnitude_);
         const float org = sign * ray.org[axis] + extra;
         const float inv = 1.0f / (sign * ray.dir[axis]);
         // A group's first key is its least: the walk stops at the first
@@ -272,7 +254,7 @@ tracer::Hit VisibilityTree::intersect(const Ray& ray, ShootStats* stats) const {
         // win on id: only a bound beyond the hit (scaled for rounding) ends
         // the walk.
         for (; k < begin + size; k += 4) {
-            if ((keys_[k] - org) * inv > tmax * kRobustFar) break;
+            if ((keys_[k] - org) * inv > tmax * tracer::kRobustFar) break;
             test_group(k);
         }
     }

@@ -186,6 +186,19 @@ done
     echo "Machine: $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), $(nproc) cores, $(awk '/MemTotal/ {printf "%.0f GB", $2 / 1e6}' /proc/meminfo) memory; builds with \`--threads 2\`."
     echo "The paper's machine: a dual Pentium 4 1.7 GHz with a GeForce 4 Ti 4600; its scenes (roomsbig, hilltop) are not available, so oa_dm5 and oa_composite_dev of \`../shared/scenes\` stand in for them."
     echo
+    echo "Table 1, the trials' input parameters (the paper's scene and size in brackets):"
+    echo
+    echo "| Trial | Scene | Size | Cell depth | Sample depth | Strategy | In this run |"
+    echo "|---|---|---:|---:|---:|---|---|"
+    for t in 1 2 3; do
+        sc=$(scene_of "$t")
+        tris=$(grep -c '^f ' "$scenes/$sc.obj" || true)
+        case "$t" in 1|2) paper="roomsbig, 45k" ;; 3) paper="hilltop, 485k" ;; esac
+        ran=no
+        for c in "${chosen[@]}"; do [ "$c" = "$t" ] && ran=yes; done
+        echo "| $t | $sc ($paper) | $tris faces | $(depth_of "$t") | 6 | $(strategy_of "$t") ($( [ "$(strategy_of "$t")" = size ] && echo A || echo B)) | $ran |"
+    done
+    echo
     cat "$body"
 } >"$results"
 echo "wrote $results" >&2

@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "common/check.h"
+#include "tracer/conservative.h"
 #include "tracer/nearest_hit.h"
 #include "tracer/simd4.h"
 #include "tracer/watertight.h"
@@ -204,24 +205,6 @@ private:
     const BvhConfig& config_;
 };
 
-// Padding of every box for the rounding of the triangle test and the slab
-// test: the hit point the watertight test reports may lie outside the
-// triangle's exact box by a few ulps of the coordinates' magnitude, and the
-// slab test's own error is relative to the ray's distance, which for rays
-// that start in the scene is within twice that magnitude.
-constexpr float kPaddingScale = 0x1p-18f;
-
-float magnitude_of(const Aabb& bounds) {
-    float magnitude = 0.0f;
-    for (int k = 0; k < 3; ++k) {
-        magnitude = std::max({magnitude, std::abs(bounds.lo[k]), std::abs(bounds.hi[k])});
-    }
-    return magnitude;
-}
-
-float box_padding(float magnitude) {
-    return std::max(magnitude * kPaddingScale, std::numeric_limits<float>::min());
-}
 
 class Flattener {
 public:
@@ -297,9 +280,6 @@ private:
 
 // Traversal --------------------------------------------------------------------
 
-// Ize 2013: scaling the far distance by 1 + 2 gamma(3) makes the float slab
-// test conservative for t >= 0.
-constexpr float kRobustFar = 1.0f + 2.0f * (3.0f * 0x1p-24f) / (1.0f - 3.0f * 0x1p-24f);
 
 struct SlabRay {
     float inv[3];
@@ -317,9 +297,7 @@ struct SlabRay {
         // The boxes are padded for rays whose origin is within the scene's
         // magnitude (box_padding); a ray from farther out makes errors in
         // proportion to its own coordinates, so widen each box for it.
-        const float reach =
-            std::max({std::abs(ray.org.x), std::abs(ray.org.y), std::abs(ray.org.z)});
-        const float extra = std::max(0.0f, reach - magnitude) * kPaddingScale;
+        const float extra = extra_padding(ray, magnitude);
         for (int k = 0; k < 3; ++k) {
             // A zero (or denormal) component gives a huge finite inverse,
             // never infinity: (bound - org) * inv is then never NaN.
