@@ -296,19 +296,25 @@ std::vector<std::uint32_t> box_overlaps(const scene::Scene& scene, const Cell5D&
     return ids;
 }
 
-// What the samples saw that does not overlap the box, with the first
-// witness of each in CellSamples order.
+// The first witness of every item the samples saw that does not overlap the
+// box: samples in CellSamples order, a sample's tiles row-major, a tile's
+// entries in order, so the first entry met for an id is its witness.
+// `state` holds, per triangle id, kInBox, kSeen or kUnseen (every id this
+// cell's samples can show is below its size); a lookup per entry instead of
+// a list of every entry sorted afterwards: a cell's samples hold hundreds of
+// thousands of entries for about a thousand distinct ids.
+enum : std::uint8_t { kUnseen = 0, kInBox = 1, kSeen = 2 };
 template <typename Sample>
-void collect_witnesses(const Sample& sample, bool area, std::uint32_t index, std::size_t order,
-                       const std::vector<std::uint32_t>& in_box,
-                       std::vector<std::pair<std::size_t, Witness>>& out) {
+void collect_witnesses(const Sample& sample, bool area, std::uint32_t index,
+                       std::vector<std::uint8_t>& state, std::vector<Witness>& out) {
     const TileGrid& grid = sample.grid();
     for (int ty = 0; ty < grid.window().rows; ++ty) {
         for (int tx = 0; tx < grid.window().columns; ++tx) {
             for (const SampleEntry& e : grid.tile(tx, ty)) {
-                if (std::binary_search(in_box.begin(), in_box.end(), e.id)) continue;
-                out.push_back(
-                    {order, Witness{e.id, sample.pixel_ray(e.i, e.j), area, index, e.i, e.j}});
+                RC5D_DCHECK_LT(e.id, state.size());
+                if (state[e.id] != kUnseen) continue;
+                state[e.id] = kSeen;
+                out.push_back(Witness{e.id, sample.pixel_ray(e.i, e.j), area, index, e.i, e.j});
             }
         }
     }
@@ -525,24 +531,21 @@ CandidateSet candidate_set(const scene::Scene& scene, const Cell5D& cell,
     }
 
     // The union, each seen item with its first witness.
-    std::vector<std::pair<std::size_t, Witness>> seen;
-    std::size_t order = 0;
+    std::vector<std::uint8_t> state(scene.triangle_count(), kUnseen);
+    for (const std::uint32_t id : in_box) state[id] = kInBox;
     for (std::size_t k = 0; k < out.samples.points.size(); ++k) {
-        collect_witnesses(*out.samples.points[k].sample, false, std::uint32_t(k), order++, in_box,
-                          seen);
+        collect_witnesses(*out.samples.points[k].sample, false, std::uint32_t(k), state,
+                          out.witnesses);
     }
     for (std::size_t k = 0; k < out.samples.areas.size(); ++k) {
-        collect_witnesses(*out.samples.areas[k].sample, true, std::uint32_t(k), order++, in_box,
-                          seen);
+        collect_witnesses(*out.samples.areas[k].sample, true, std::uint32_t(k), state,
+                          out.witnesses);
     }
-    std::stable_sort(seen.begin(), seen.end(), [](const auto& a, const auto& b) {
-        return a.second.id != b.second.id ? a.second.id < b.second.id : a.first < b.first;
-    });
-    for (const auto& [k, w] : seen) {
-        if (out.witnesses.empty() || out.witnesses.back().id != w.id) out.witnesses.push_back(w);
-    }
+    std::sort(out.witnesses.begin(), out.witnesses.end(),
+              [](const Witness& a, const Witness& b) { return a.id < b.id; });
     out.ids.reserve(in_box.size() + out.witnesses.size());
     std::vector<std::uint32_t> seen_ids;
+    seen_ids.reserve(out.witnesses.size());
     for (const Witness& w : out.witnesses) seen_ids.push_back(w.id);
     std::merge(in_box.begin(), in_box.end(), seen_ids.begin(), seen_ids.end(),
                std::back_inserter(out.ids));
