@@ -38,13 +38,61 @@ void check_tiling(int pixels, int tiles) {
 
 // Building a tile's list: its pixels in row-major order, as runs of one id
 // along each row, since a tile is mostly long spans of a few triangles or of
-// nothing. Sorted by (id, tile-local row-major index of the run's first
-// pixel), an id's runs lie together and start with its witness.
-struct PixelRun {
-    std::uint64_t key;  // id << 32 | index in the tile of the first pixel
+// nothing. Each id's pixels are summed in a list in the order ids are first
+// met, so its first run starts at its witness; the list, sorted by id, is
+// the tile's. Where an id sits in the list is found in a table indexed by id
+// (one per thread, grown to the largest id seen, stamped per tile so that
+// nothing is cleared between tiles): sorting the runs instead cost more than
+// the render.
+struct TileItem {
+    std::uint32_t id;
     std::uint32_t pixels;
-    static bool before(const PixelRun& a, const PixelRun& b) { return a.key < b.key; }
+    std::uint32_t first;  // index in the tile of the first pixel that saw it
 };
+
+class TileItems {
+public:
+    void clear() {
+        items_.clear();
+        if (++table_.now == 0) {  // the stamps wrapped: forget them all
+            std::fill(table_.stamp.begin(), table_.stamp.end(), 0u);
+            table_.now = 1;
+        }
+    }
+    void add(std::uint32_t id, std::uint32_t pixels, std::uint32_t first) {
+        if (id >= table_.stamp.size()) {
+            const std::size_t size = std::max<std::size_t>(std::size_t(id) + 1, table_.stamp.size() * 2);
+            table_.stamp.resize(size, 0u);
+            table_.slot.resize(size);
+        }
+        if (table_.stamp[id] == table_.now) {
+            items_[table_.slot[id]].pixels += pixels;
+            return;
+        }
+        table_.stamp[id] = table_.now;
+        table_.slot[id] = std::uint32_t(items_.size());
+        items_.push_back({id, pixels, first});
+    }
+    // Appends the tile whose first pixel is (x0, y0) to `entries`, ids ascending.
+    void append_to(int x0, int y0, int tile_width, std::vector<SampleEntry>& entries) {
+        std::sort(items_.begin(), items_.end(),
+                  [](const TileItem& a, const TileItem& b) { return a.id < b.id; });
+        for (const TileItem& t : items_) {
+            entries.push_back({t.id, t.pixels, x0 + int(t.first % std::uint32_t(tile_width)),
+                               y0 + int(t.first / std::uint32_t(tile_width))});
+        }
+    }
+
+private:
+    struct Table {
+        std::vector<std::uint32_t> stamp;  // == now: the id is in items_ at slot
+        std::vector<std::uint32_t> slot;
+        std::uint32_t now = 0;
+    };
+    static thread_local Table table_;
+    std::vector<TileItem> items_;
+};
+thread_local TileItems::Table TileItems::table_;
 
 // Whether `count` ids from `ids` are all kNoItem (all ones, so their AND is
 // kNoItem only then). The loop has no early exit, so that the compiler
@@ -56,48 +104,23 @@ bool nothing_drawn(const std::uint32_t* ids, std::size_t count) {
     return all == kNoItem;
 }
 
-// Appends the runs of `width` pixels from `row`, the first of which has
-// index `first` in its tile.
-void append_runs(const std::uint32_t* row, int width, std::uint32_t first,
-                 std::vector<PixelRun>& runs) {
+// Adds the runs of `width` pixels from `row`, the first of which has index
+// `first` in its tile.
+void add_runs(const std::uint32_t* row, int width, std::uint32_t first, TileItems& items) {
     // A row of one id is one run and a row of nothing none, told by a loop
     // without early exits (which vectorises) before the scan.
     std::uint32_t differ = 0;
     for (int x = 0; x < width; ++x) differ |= row[x] ^ row[0];
     if (differ == 0) {
-        if (row[0] != kNoItem)
-            runs.push_back({std::uint64_t(row[0]) << 32 | first, std::uint32_t(width)});
+        if (row[0] != kNoItem) items.add(row[0], std::uint32_t(width), first);
         return;
     }
     for (int x = 0; x < width;) {
         const std::uint32_t id = row[x];
         int end = x + 1;
         while (end < width && row[end] == id) ++end;
-        if (id != kNoItem) {
-            runs.push_back(
-                {std::uint64_t(id) << 32 | (first + std::uint32_t(x)), std::uint32_t(end - x)});
-        }
+        if (id != kNoItem) items.add(id, std::uint32_t(end - x), first + std::uint32_t(x));
         x = end;
-    }
-}
-
-// Appends the list of the tile whose first pixel is (x0, y0) from its runs
-// (which it sorts): per id, the pixels of its runs and its witness.
-void append_entries(std::vector<PixelRun>& runs, int x0, int y0, int tile_width,
-                    std::vector<SampleEntry>& entries) {
-    if (!std::is_sorted(runs.begin(), runs.end(), PixelRun::before)) {
-        std::sort(runs.begin(), runs.end(), PixelRun::before);
-    }
-    for (std::size_t k = 0; k < runs.size();) {
-        const std::uint32_t id = std::uint32_t(runs[k].key >> 32);
-        const int first = int(runs[k].key & 0xFFFFFFFFu);
-        std::uint32_t pixels = 0;
-        std::size_t end = k;
-        for (; end < runs.size() && std::uint32_t(runs[end].key >> 32) == id; ++end) {
-            pixels += runs[end].pixels;
-        }
-        entries.push_back({id, pixels, x0 + first % tile_width, y0 + first / tile_width});
-        k = end;
     }
 }
 
@@ -139,11 +162,11 @@ TileGrid::TileGrid(const raster::ItemBuffer& buffer, int tiles_x, int tiles_y,
     tile_height_ = buffer.height / tiles_y;
     offsets_.reserve(std::size_t(tiles_x) * std::size_t(tiles_y) + 1);
     offsets_.push_back(0);
-    // Per tile: the runs of its rows, sorted, give its list (PixelRun). A
+    // Per tile: the runs of its rows give its list (TileItems). A
     // band of tiles where nothing was drawn, common in sparse views, is
     // told by one pass over its pixels (contiguous, rows of the picture).
     const std::size_t band = std::size_t(buffer.width) * std::size_t(tile_height_);
-    std::vector<PixelRun> runs;
+    TileItems items;
     for (int ty = 0; ty < tiles_y; ++ty) {
         const std::uint32_t* band_ids = buffer.ids.data() + std::size_t(ty) * band;
         if (nothing_drawn(band_ids, band)) {
@@ -151,16 +174,17 @@ TileGrid::TileGrid(const raster::ItemBuffer& buffer, int tiles_x, int tiles_y,
             continue;
         }
         for (int tx = 0; tx < tiles_x; ++tx) {
-            runs.clear();
+            items.clear();
             for (int y = 0; y < tile_height_; ++y) {
-                append_runs(band_ids + std::size_t(y) * std::size_t(buffer.width) +
-                                std::size_t(tx * tile_width_),
-                            tile_width_, std::uint32_t(y * tile_width_), runs);
+                add_runs(band_ids + std::size_t(y) * std::size_t(buffer.width) +
+                             std::size_t(tx * tile_width_),
+                         tile_width_, std::uint32_t(y * tile_width_), items);
             }
-            append_entries(runs, tx * tile_width_, ty * tile_height_, tile_width_, entries_);
+            items.append_to(tx * tile_width_, ty * tile_height_, tile_width_, entries_);
             offsets_.push_back(std::uint32_t(entries_.size()));
         }
     }
+    gather_items();
 }
 
 std::span<const SampleEntry> TileGrid::tile(int tx, int ty) const {
@@ -169,21 +193,21 @@ std::span<const SampleEntry> TileGrid::tile(int tx, int ty) const {
     return std::span(entries_).subspan(offsets_[t], offsets_[t + 1] - offsets_[t]);
 }
 
-std::vector<raster::ItemCount> TileGrid::items() const {
+void TileGrid::gather_items() {
     std::vector<raster::ItemCount> all;
     all.reserve(entries_.size());
     for (const SampleEntry& e : entries_) all.push_back({e.id, e.pixels});
     std::sort(all.begin(), all.end(),
               [](const raster::ItemCount& a, const raster::ItemCount& b) { return a.id < b.id; });
-    std::vector<raster::ItemCount> merged;
+    items_.clear();
     for (const raster::ItemCount& c : all) {
-        if (!merged.empty() && merged.back().id == c.id) {
-            merged.back().pixels += c.pixels;
+        if (!items_.empty() && items_.back().id == c.id) {
+            items_.back().pixels += c.pixels;
         } else {
-            merged.push_back(c);
+            items_.push_back(c);
         }
     }
-    return merged;
+    items_.shrink_to_fit();
 }
 
 std::optional<TileGrid> TileGrid::restricted(double u0, double u1, double v0, double v1) const {
@@ -213,11 +237,13 @@ std::optional<TileGrid> TileGrid::restricted(double u0, double u1, double v0, do
             out.offsets_.push_back(std::uint32_t(out.entries_.size()));
         }
     }
+    out.gather_items();
     return out;
 }
 
 std::size_t TileGrid::bytes() const {
     return offsets_.capacity() * sizeof(std::uint32_t) + entries_.capacity() * sizeof(SampleEntry) +
+           items_.capacity() * sizeof(raster::ItemCount) +
            (u_bounds_.capacity() + v_bounds_.capacity()) * sizeof(double);
 }
 

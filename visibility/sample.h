@@ -95,8 +95,10 @@ public:
     // Bounds of the window's tiles: columns + 1 and rows + 1 values.
     [[nodiscard]] std::span<const double> u_bounds() const { return u_bounds_; }
     [[nodiscard]] std::span<const double> v_bounds() const { return v_bounds_; }
-    // The union of the window's tiles: ids ascending, pixel counts summed.
-    [[nodiscard]] std::vector<raster::ItemCount> items() const;
+    // The union of the window's tiles: ids ascending, pixel counts summed
+    // (kept: every cell that takes the sample as a quad-tree corner and the
+    // cache's entry read it).
+    [[nodiscard]] const std::vector<raster::ItemCount>& items() const { return items_; }
     // The window [u0, u1] x [v0, v1] when those are exactly (==) bounds of
     // this window's tiles with u0 < u1 and v0 < v1; nothing otherwise.
     [[nodiscard]] std::optional<TileGrid> restricted(double u0, double u1, double v0,
@@ -112,6 +114,9 @@ private:
     std::vector<std::uint32_t> offsets_;  // columns * rows + 1 entries into entries_
     std::vector<SampleEntry> entries_;
     std::vector<double> u_bounds_, v_bounds_;
+    std::vector<raster::ItemCount> items_;  // of entries_
+
+    void gather_items();
 };
 
 // What restriction did, for the build's statistics: a refused restriction
@@ -190,7 +195,7 @@ public:
     [[nodiscard]] double u1() const { return grid_.u_bounds().back(); }
     [[nodiscard]] double v0() const { return grid_.v_bounds().front(); }
     [[nodiscard]] double v1() const { return grid_.v_bounds().back(); }
-    [[nodiscard]] std::vector<raster::ItemCount> items() const { return grid_.items(); }
+    [[nodiscard]] const std::vector<raster::ItemCount>& items() const { return grid_.items(); }
     // The exact ray of window pixel (i, j), e.g. a witness.
     [[nodiscard]] Ray pixel_ray(int i, int j) const;
     // Paper footnote 2: each pixel counts once.
@@ -236,7 +241,7 @@ public:
     [[nodiscard]] const raster::AreaSampleView& view() const { return view_; }
     [[nodiscard]] BoxSide side() const { return {view_.normal_axis, view_.high_side}; }
     [[nodiscard]] const TileGrid& grid() const { return grid_; }
-    [[nodiscard]] std::vector<raster::ItemCount> items() const { return grid_.items(); }
+    [[nodiscard]] const std::vector<raster::ItemCount>& items() const { return grid_.items(); }
     [[nodiscard]] Ray pixel_ray(int i, int j) const;
 
     // Paper 3.3.2: the shear factor. A pixel's footprint on the side has

@@ -101,7 +101,7 @@ DyadicPoint dyadic_off_parallel(DyadicPoint x, DyadicInterval range, bool high) 
 template <typename Sample>
 struct Corner {
     std::shared_ptr<const Sample> sample;
-    std::vector<raster::ItemCount> items;
+    std::span<const raster::ItemCount> items;  // the sample's, which it keeps alive
 };
 
 // Paper 3.3.1: the four corners first, then a quad splits while its corners
