@@ -7,6 +7,7 @@
 // their default actions, so that write_files_atomic's own cleanup (which
 // removes its temporaries and re-raises) takes over: no file and no
 // temporary is left either way.
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -101,9 +102,13 @@ void end_if_stopped() {
 
 // Progress -----------------------------------------------------------------------
 
-// "build: 1234 cells done, 56 queued, 567 leaves; candidates ...; 12 s" on a
-// terminal, a few times a second. No time left: how many cells are still to
-// come is not known ahead (the queue grows as cells split).
+// "build: 1234 cells done, 56 queued, 567 leaves; candidates ...; 12 s, at
+// least ~30 s left (estimate)" on a terminal, a few times a second. The
+// time left is an estimate and a lower bound: the queued cells (each still
+// to be computed) at the rate cells have been computed so far. How many
+// cells the queued ones will split into is not known ahead (the queue grows
+// as cells split), so it rises while the tree still deepens and becomes
+// accurate as the queue empties.
 class BuildProgressLine {
 public:
     explicit BuildProgressLine(bool enabled)
@@ -121,11 +126,13 @@ public:
         last_ = now;
         drawn_ = true;
         const double elapsed = std::chrono::duration<double>(now - start_).count();
+        const double left = p.cells == 0 ? 0.0 : double(p.queued) * elapsed / double(p.cells);
         std::fprintf(stderr,
                      "\r\033[Kbuild: %zu cells done, %zu queued, %zu leaves; candidates %zu "
-                     "(largest %zu); %zu samples rendered; %.0f s",
+                     "(largest %zu); %zu samples rendered; %.0f s, at least ~%.0f s left "
+                     "(estimate)",
                      p.cells, p.queued, p.leaves, p.set_size, largest_, p.samples_rendered,
-                     elapsed);
+                     elapsed, left);
         std::fflush(stderr);
     }
 
@@ -153,6 +160,14 @@ void check_output(const std::string& path, const char* option) {
     }
 }
 
+// The process's peak resident set so far (getrusage: ru_maxrss is in KiB
+// on Linux), the scene, the tree and the samples together.
+std::size_t peak_rss_bytes() {
+    struct rusage usage {};
+    if (::getrusage(RUSAGE_SELF, &usage) != 0) return 0;
+    return std::size_t(usage.ru_maxrss) * 1024;
+}
+
 nlohmann::ordered_json report_json(const BuildOptions& o, const kdtree5d::Tree5D& tree,
                                    std::size_t file_bytes, const kdtree5d::BuildStats& s) {
     nlohmann::ordered_json j = tree_json(tree, file_bytes);
@@ -162,6 +177,7 @@ nlohmann::ordered_json report_json(const BuildOptions& o, const kdtree5d::Tree5D
     j["seconds"] = s.seconds;
     j["samples_rendered"] = s.samples_rendered;
     j["peak_bytes"] = s.peak_bytes;
+    j["peak_rss_bytes"] = peak_rss_bytes();
     j["cells_computed"] = s.cells;
     j["estimate_sets"] = s.estimate_sets;
     const visibility::SampleCacheStats& c = s.cache;
@@ -233,8 +249,10 @@ int run_build(BuildOptions& o, CLI::App& command) {
     if (!o.quiet) {
         std::printf("wrote %s: %zu bytes\n", o.output.c_str(), bytes.size());
         std::fputs(tree_text(tree, bytes.size()).c_str(), stdout);
-        std::printf("samples rendered: %zu, peak sample memory %zu bytes, %.3f s\n",
-                    stats.samples_rendered, stats.peak_bytes, stats.seconds);
+        std::printf(
+            "samples rendered: %zu, peak sample memory %zu bytes, peak process memory %zu "
+            "bytes, %.3f s\n",
+            stats.samples_rendered, stats.peak_bytes, peak_rss_bytes(), stats.seconds);
     }
     return 0;
 }
@@ -280,7 +298,8 @@ Subcommand add_build_command(CLI::App& app) {
                 "Keep sibling leaves with equal lists (no merging after the build)");
     c->add_option("--report", options->report,
                   "Also write a JSON report (the info keys, seconds, samples_rendered, "
-                  "peak_bytes, cache and balancing); written with the .rc5d, both or none");
+                  "peak_bytes (the sample cache's), peak_rss_bytes (the process's), cache and "
+                  "balancing); written with the .rc5d, both or none");
     c->add_flag("--quiet", options->quiet, "No progress and no summary");
     return {c, [options, c] { return run_build(*options, *c); }};
 }

@@ -1032,9 +1032,12 @@ TEST_F(BuildCli, InfoJsonAndTheReportAreTheLoadedTreesFigures) {
         EXPECT_EQ(p.at("balance"), true);
     }
     EXPECT_LE(w.depth_max, 8u);
-    for (const char* key : {"seconds", "samples_rendered", "peak_bytes", "cache", "balancing"}) {
+    for (const char* key :
+         {"seconds", "samples_rendered", "peak_bytes", "peak_rss_bytes", "cache", "balancing"}) {
         EXPECT_TRUE(r.contains(key)) << key;
     }
+    // The process holds at least what its sample cache held at its peak.
+    EXPECT_GE(r.at("peak_rss_bytes").get<std::size_t>(), r.at("peak_bytes").get<std::size_t>());
     EXPECT_GT(r.at("samples_rendered").get<std::size_t>(), 0u);
     EXPECT_EQ(r.at("parameters").at("threads"), 2);
     const RunResult text = run({"info", out});
