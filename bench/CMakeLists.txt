@@ -27,3 +27,6 @@ endif()
 
 add_executable(visibility_bench visibility_bench.cpp)
 target_link_libraries(visibility_bench PRIVATE rc5d_bench_support rc5d_visibility)
+
+add_executable(kdtree5d_bench kdtree5d_bench.cpp)
+target_link_libraries(kdtree5d_bench PRIVATE rc5d_bench_support rc5d_kdtree5d rc5d_scene)
