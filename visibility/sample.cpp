@@ -194,8 +194,9 @@ std::span<const SampleEntry> TileGrid::tile(int tx, int ty) const {
 }
 
 void TileGrid::gather_items() {
-    std::vector<raster::ItemCount> all;
-    all.reserve(entries_.size());
+    // Per-thread scratch: a build gathers the items of every sample it makes.
+    thread_local std::vector<raster::ItemCount> all;
+    all.clear();
     for (const SampleEntry& e : entries_) all.push_back({e.id, e.pixels});
     std::sort(all.begin(), all.end(),
               [](const raster::ItemCount& a, const raster::ItemCount& b) { return a.id < b.id; });
@@ -226,6 +227,12 @@ std::optional<TileGrid> TileGrid::restricted(double u0, double u1, double v0, do
     out.v_bounds_.assign(v_bounds_.begin() + *j0, v_bounds_.begin() + *j1 + 1);
     // Witnesses move with the window's corner.
     const int di = *i0 * tile_width_, dj = *j0 * tile_height_;
+    out.offsets_.reserve(std::size_t(out.window_.columns) * std::size_t(out.window_.rows) + 1);
+    std::size_t kept = 0;
+    for (int ty = *j0; ty < *j1; ++ty) {
+        for (int tx = *i0; tx < *i1; ++tx) kept += tile(tx, ty).size();
+    }
+    out.entries_.reserve(kept);
     out.offsets_.push_back(0);
     for (int ty = *j0; ty < *j1; ++ty) {
         for (int tx = *i0; tx < *i1; ++tx) {

@@ -464,26 +464,34 @@ std::shared_ptr<const AreaSample> RenderingSampleSource::area(const AreaSampleSp
 // as the paper's and stays right should corners of different weights ever be
 // pooled.
 double quad_error(std::span<const CornerItems, 4> corners) {
-    // The intersection: ids every corner saw (lists ascending).
+    // The intersection: ids every corner saw (lists ascending), the
+    // smallest list first, so that it starts (and stays) short.
+    std::size_t smallest = 0;
+    for (std::size_t k = 1; k < 4; ++k) {
+        if (corners[k].items.size() < corners[smallest].items.size()) smallest = k;
+    }
     std::vector<std::uint32_t> common;
-    for (const raster::ItemCount& c : corners[0].items) common.push_back(c.id);
-    for (std::size_t k = 1; k < 4 && !common.empty(); ++k) {
-        std::vector<std::uint32_t> next;
+    common.reserve(corners[smallest].items.size());
+    for (const raster::ItemCount& c : corners[smallest].items) common.push_back(c.id);
+    for (std::size_t k = 0; k < 4 && !common.empty(); ++k) {
+        if (k == smallest) continue;
+        std::size_t kept = 0;
         auto it = corners[k].items.begin();
         for (const std::uint32_t id : common) {
             while (it != corners[k].items.end() && it->id < id) ++it;
-            if (it != corners[k].items.end() && it->id == id) next.push_back(id);
+            if (it != corners[k].items.end() && it->id == id) common[kept++] = id;
         }
-        common = std::move(next);
+        common.resize(kept);
     }
     double least = 1.0;
     for (const CornerItems& c : corners) {
         double all = 0.0, shared = 0.0;
+        // Both ascending: one walk finds which of c's items are common.
+        auto in = common.begin();
         for (const raster::ItemCount& item : c.items) {
             all += double(item.pixels);
-            if (std::binary_search(common.begin(), common.end(), item.id)) {
-                shared += double(item.pixels);
-            }
+            while (in != common.end() && *in < item.id) ++in;
+            if (in != common.end() && *in == item.id) shared += double(item.pixels);
         }
         if (all == 0.0) continue;
         least = std::min(least, (c.weight_per_pixel * shared) / (c.weight_per_pixel * all));
