@@ -12,4 +12,8 @@ add_executable(rc5d-cpu
     tree_report.cpp)
 target_link_libraries(rc5d-cpu PRIVATE rc5d_kdtree5d rc5d_raster rc5d_tracer rc5d_visibility
                                        CLI11::CLI11 nlohmann_json::nlohmann_json)
+# TBB's scalable allocator in place of malloc for the whole process: a build
+# makes and frees millions of small sample lists from every thread, and
+# glibc's malloc took a quarter of a two-thread build's time (perf).
+target_link_libraries(rc5d-cpu PRIVATE TBB::tbbmalloc_proxy)
 set_target_properties(rc5d-cpu PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
