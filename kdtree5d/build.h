@@ -42,11 +42,23 @@ struct BuildConfig {
     Strategy strategy = Strategy::kSize;
     // A leaf's list may hold this many triangles (size and separation):
     // a few dozen triangle tests cost about one BVH descent, so smaller
-    // lists buy little for many more cells.
+    // lists buy little for many more cells. Measured on `gen rooms --rooms
+    // 2x2` (10,364 triangles), default sampling, one thread, at cell depth
+    // 16: 16 gave 237,702 cells (52 triangles a cell on average, 14.2 MB,
+    // 3.9 M renders), 32 gave 172,762 (67, 12.7 MB, 2.9 M), 64 gave 111,552
+    // (92, 10.8 MB, 1.9 M): at that depth most leaves still sit at the
+    // depth bound, so the bound, not this threshold, sets the tree's size.
     std::uint32_t max_candidates = 32;
     // The deepest cell (splits from its root), a bound on the tree's size
     // and the build's time whatever the scene: 24 gives each of the five
-    // dimensions four to five halvings.
+    // dimensions four to five halvings. It is a loose bound, not a cheap
+    // one: on the rooms scene above (max_candidates 32) depth 12 gave
+    // 19,988 cells averaging 114 triangles (2.5 MB, 0.54 M renders), 14
+    // gave 53,835 (97, 5.9 MB, 1.1 M), 16 gave 172,762 (67, 12.7 MB,
+    // 2.9 M), 18 gave 400,554 (46, 22.7 MB, 6.8 M; 17 s, 21 s, 47 s and
+    // 96 s on a shared 2-core machine), two to three times the cells per
+    // two levels; a build at 24 did not finish within ten minutes. Set it
+    // for the scene (the paper's trials use 10 to 15).
     std::uint32_t max_depth = 24;
     // How cells are sampled (its own defaults are measured, sampling.h).
     visibility::SamplingConfig sampling{};
