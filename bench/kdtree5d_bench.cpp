@@ -5,7 +5,8 @@
 //                  ../shared/scenes/oa_dm5.obj is there; one iteration);
 //   depth4/oa_dm5  the same build at cell depth 4: the baseline of the
 //                  ratio printed at the end, cheap enough to run often;
-//   default/rooms  the defaults of BuildConfig on a 2 x 2 rooms scene
+//   depth12/rooms  BuildConfig's defaults but cell depth 12 (the default 24
+//                  takes many minutes) on a 2 x 2 rooms scene
 //                  (scene::generate_rooms), always there.
 // Counters: s/build (wall time), cells, tri_avg and tri_max (triangles per
 // leaf), depth_avg and depth_max (cell depth), sample_avg and sample_max
@@ -150,8 +151,9 @@ int main(int argc, char** argv) {
         add("trial1/oa_dm5", {&*dm5, dm5_bytes, trial1_config(10), false}, 1);
     }
     kdtree5d::BuildConfig defaults;
+    defaults.max_depth = 12;
     defaults.threads = 2;
-    add("default/rooms", {&rooms, 0, defaults, true}, 1);
+    add("depth12/rooms", {&rooms, 0, defaults, true}, 1);
 
     RatioReporter reporter("s/build", "depth4");
     benchmark::RunSpecifiedBenchmarks(&reporter);
