@@ -64,18 +64,15 @@ if [[ ! $threads =~ ^[0-9]+$ ]]; then
     exit 2
 fi
 
-# Trial: scene, options, and the paper's Table 2 row (time h:mm, cells,
-# tri/cell avg max, cell depth avg max, sample depth avg max, file MB).
-declare -A scene options paper
+# Trial: scene and options (the paper's Table 2 rows are in the table's
+# script below).
+declare -A scene options
 scene[1]=oa_dm5.obj
 options[1]="--max-depth 10 --sample-depth 6 --strategy size"
-paper[1]="0:25 5263 625 4944 9.9 10 4.7 6 29"
 scene[2]=oa_dm5.obj
 options[2]="--max-depth 15 --sample-depth 6 --strategy size"
-paper[2]="1:51 82192 318 2312 14.5 15 5.0 6 143"
 scene[3]=oa_composite_dev.obj
 options[3]="--max-depth 12 --sample-depth 6 --strategy separation"
-paper[3]="38:43 17972 535 14267 11.9 12 5 6 93"
 
 IFS=, read -r -a chosen <<<"$trials"
 for t in "${chosen[@]}"; do
