@@ -102,13 +102,15 @@ void end_if_stopped() {
 
 // Progress -----------------------------------------------------------------------
 
-// "build: 1234 cells done, 56 queued, 567 leaves; candidates ...; 12 s, at
-// least ~30 s left (estimate)" on a terminal, a few times a second. The
-// time left is an estimate and a lower bound: the queued cells (each still
-// to be computed) at the rate cells have been computed so far. How many
-// cells the queued ones will split into is not known ahead (the queue grows
-// as cells split), so it rises while the tree still deepens and becomes
-// accurate as the queue empties.
+// "build: 1234 cells done, 56 queued, 567 leaves; candidates ...; 12 s,
+// 8% of ray space, ~140 s left (estimate)" on a terminal, a few times a
+// second. The time left is an estimate: the share of ray space the decided
+// leaves cover (BuildProgress::done_share) taken to cost from here on what
+// it cost so far. It errs where the rest of the tree is deeper or shallower
+// than the part done (a build goes depth first, so the part done is a few
+// whole subtrees and the estimate settles once the first of them is done);
+// how many cells are still to come is not known ahead, the queue grows as
+// cells split.
 class BuildProgressLine {
 public:
     explicit BuildProgressLine(bool enabled)
@@ -126,11 +128,14 @@ public:
         last_ = now;
         drawn_ = true;
         const double elapsed = std::chrono::duration<double>(now - start_).count();
-        const double left = p.cells == 0 ? 0.0 : double(p.queued) * elapsed / double(p.cells);
+        char left[64] = "time left unknown yet";
+        if (p.done_share > 0.0) {
+            std::snprintf(left, sizeof left, "%.0f%% of ray space, ~%.0f s left (estimate)",
+                          100.0 * p.done_share, elapsed * (1.0 - p.done_share) / p.done_share);
+        }
         std::fprintf(stderr,
                      "\r\033[Kbuild: %zu cells done, %zu queued, %zu leaves; candidates %zu "
-                     "(largest %zu); %zu samples rendered; %.0f s, at least ~%.0f s left "
-                     "(estimate)",
+                     "(largest %zu); %zu samples rendered; %.0f s, %s",
                      p.cells, p.queued, p.leaves, p.set_size, largest_, p.samples_rendered,
                      elapsed, left);
         std::fflush(stderr);

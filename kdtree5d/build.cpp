@@ -92,9 +92,11 @@ private:
         return result;
     }
 
-    void report(bool leaf, std::size_t set_size) {
+    void report(bool leaf, int depth, std::size_t set_size) {
         if (leaf) {
             ++leaves_;
+            // Fixed point, 2^kShareBits a root: exact, whatever the order.
+            if (depth <= kShareBits) done_volume_ += std::uint64_t{1} << (kShareBits - depth);
         } else {
             queued_ += 2;
         }
@@ -102,8 +104,9 @@ private:
         // Read under the lock, so that the calls see the counts grow.
         const std::lock_guard lock(progress_mutex_);
         const std::size_t samples = cache_.stats().renders;
-        config_.progress(
-            BuildProgress{cells_.load(), leaves_.load(), queued_.load(), set_size, samples});
+        const double share = double(done_volume_.load()) / (6.0 * double(std::uint64_t{1} << kShareBits));
+        config_.progress(BuildProgress{cells_.load(), leaves_.load(), queued_.load(), set_size,
+                                       samples, share});
     }
 
     // Paper 3.2.2: which dimension to split `cell` in, or none (a leaf).
@@ -162,10 +165,10 @@ private:
         if (!dim) {
             result.hold.release();
             node->ids = std::move(result.set.ids);
-            report(true, node->ids.size());
+            report(true, depth, node->ids.size());
             return node;
         }
-        report(false, result.set.ids.size());
+        report(false, depth, result.set.ids.size());
         node->dim = std::uint8_t(int(*dim));
         const std::array<Cell5D, 2> halves = cell.split(*dim);
         std::array<visibility::InheritedSamples, 2> inherited;
@@ -199,6 +202,10 @@ private:
     // Cells still to be computed: the six roots at first; a split adds its
     // two children before either is computed, a computed set takes one off.
     std::atomic<std::size_t> queued_{6};
+    // The volume of the leaves decided, 2^kShareBits per root (a leaf
+    // deeper than kShareBits adds less than a 2^-kShareBits share: nothing).
+    static constexpr int kShareBits = 58;
+    std::atomic<std::uint64_t> done_volume_{0};
     std::mutex progress_mutex_;
 };
 

@@ -33,6 +33,11 @@ struct BuildProgress {
     std::size_t queued = 0;            // cells whose candidate set is still to be computed
     std::size_t set_size = 0;          // the candidate set of the cell just decided
     std::size_t samples_rendered = 0;  // renders through the cache so far
+    // The share of ray space (the six roots' 5D volume) that leaves decided
+    // so far cover, 0..1: a leaf at depth d adds 2^-d / 6. It grows however
+    // deep the tree still goes, so that elapsed * (1 - done) / done
+    // estimates the time left (as if the rest cost what the done part did).
+    double done_share = 0.0;
 };
 
 struct BuildConfig {

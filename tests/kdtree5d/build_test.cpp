@@ -277,10 +277,13 @@ TEST(BuildTree, ProgressCountsTheCellsDoneAndQueued) {
     EXPECT_EQ(seen.back().cells, stats.cells);
     EXPECT_EQ(seen.back().queued, 0u);
     EXPECT_EQ(seen.back().samples_rendered, stats.samples_rendered);
+    // The leaves, once all decided, cover the whole of ray space.
+    EXPECT_DOUBLE_EQ(seen.back().done_share, 1.0);
     for (std::size_t k = 0; k < seen.size(); ++k) {
         EXPECT_LE(seen[k].set_size, scene.triangle_count());
         if (k > 0) {
             EXPECT_GE(seen[k].samples_rendered, seen[k - 1].samples_rendered);
+            EXPECT_GE(seen[k].done_share, seen[k - 1].done_share);
         }
     }
 }
