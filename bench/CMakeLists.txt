@@ -34,3 +34,6 @@ if(embree_FOUND)
     target_compile_definitions(shoot_bench PRIVATE RC5D_HAVE_EMBREE)
     target_link_libraries(shoot_bench PRIVATE embree)
 endif()
+
+add_executable(kdtree5d_bench kdtree5d_bench.cpp)
+target_link_libraries(kdtree5d_bench PRIVATE rc5d_bench_support rc5d_kdtree5d rc5d_scene)
