@@ -16,7 +16,10 @@ target_link_libraries(rc5d-cpu PRIVATE rc5d_eval rc5d_kdtree5d rc5d_raster rc5d_
 # TBB's scalable allocator in place of malloc for the whole process: a build
 # makes and frees millions of small sample lists from every thread, and
 # glibc's malloc took a quarter of a two-thread build's time (perf).
-target_link_libraries(rc5d-cpu PRIVATE TBB::tbbmalloc_proxy)
+# Not under the sanitizers, whose own malloc must stay in place.
+if(NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+    target_link_libraries(rc5d-cpu PRIVATE TBB::tbbmalloc_proxy)
+endif()
 set_target_properties(rc5d-cpu PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 # Embree, where installed, is the competitor whose rays per second eval
