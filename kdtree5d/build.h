@@ -55,16 +55,17 @@ struct BuildConfig {
     // depth bound, so the bound, not this threshold, sets the tree's size.
     std::uint32_t max_candidates = 32;
     // The deepest cell (splits from its root), a bound on the tree's size
-    // and the build's time whatever the scene: 24 gives each of the five
-    // dimensions four to five halvings. It is a loose bound, not a cheap
-    // one: on the rooms scene above (max_candidates 32) depth 12 gave
-    // 19,988 cells averaging 114 triangles (2.5 MB, 0.54 M renders), 14
-    // gave 53,835 (97, 5.9 MB, 1.1 M), 16 gave 172,762 (67, 12.7 MB,
-    // 2.9 M), 18 gave 400,554 (46, 22.7 MB, 6.8 M; 17 s, 21 s, 47 s and
-    // 96 s on a shared 2-core machine), two to three times the cells per
-    // two levels; a build at 24 did not finish within ten minutes. Set it
-    // for the scene (the paper's trials use 10 to 15).
-    std::uint32_t max_depth = 24;
+    // and the build's time whatever the scene. Measured on the rooms scene
+    // above (max_candidates 32): depth 12 gave 19,988 cells averaging 114
+    // triangles (2.5 MB, 0.54 M renders), 14 gave 53,835 (97, 5.9 MB,
+    // 1.1 M), 16 gave 172,762 (67, 12.7 MB, 2.9 M), 18 gave 400,554 (46,
+    // 22.7 MB, 6.8 M; 17 s, 21 s, 47 s and 96 s on a shared 2-core
+    // machine), two to three times the cells per two levels; a build at 24
+    // did not finish within ten minutes. 14 is within the paper's trials
+    // (10 to 15), builds a 10k-triangle scene in well under a minute, and
+    // already holds a leaf to about 1% of that scene; deeper trees are for
+    // those who set --max-depth and can wait.
+    std::uint32_t max_depth = 14;
     // How cells are sampled (its own defaults are measured, sampling.h).
     visibility::SamplingConfig sampling{};
     // The renderer of the samples (raster::make_renderer): "soft" is ours

@@ -158,11 +158,14 @@ for trial in "${chosen[@]}"; do
         echo
         echo "Rays per second on the same primary rays (\`rc5d-cpu eval\`, fastest of 3 passes):"
         echo
-        echo "| | BVH, 1 thread | 5D, 1 thread | 5D / BVH | BVH, all threads | 5D, all threads |"
-        echo "|---|---:|---:|---:|---:|---:|"
+        echo "| | BVH, 1 thread | 5D, 1 thread | 5D / BVH | Embree, 1 thread | 5D / Embree | BVH, all threads | 5D, all threads |"
+        echo "|---|---:|---:|---:|---:|---:|---:|---:|"
         b1=$(json_value "$primary" bvh rays_per_second)
         f1=$(json_value "$primary" 5d rays_per_second)
-        echo "| Mrays/s | $(awk -v x="$b1" 'BEGIN{printf "%.2f", x / 1e6}') | $(awk -v x="$f1" 'BEGIN{printf "%.2f", x / 1e6}') | $(awk -v a="$f1" -v b="$b1" 'BEGIN{printf "%.2f", a / b}') | $(awk -v x="$(json_value "$primary" bvh rays_per_second_all_threads)" 'BEGIN{printf "%.2f", x / 1e6}') | $(awk -v x="$(json_value "$primary" 5d rays_per_second_all_threads)" 'BEGIN{printf "%.2f", x / 1e6}') |"
+        e1=$(json_value "$primary" embree rays_per_second)
+        mr() { awk -v x="$1" 'BEGIN { if (x == "null" || x == "") printf "-"; else printf "%.2f", x / 1e6 }'; }
+        ratio() { awk -v a="$1" -v b="$2" 'BEGIN { if (b == "null" || b == "" || b == 0) printf "-"; else printf "%.2f", a / b }'; }
+        echo "| Mrays/s | $(mr "$b1") | $(mr "$f1") | $(ratio "$f1" "$b1") | $(mr "$e1") | $(ratio "$f1" "$e1") | $(mr "$(json_value "$primary" bvh rays_per_second_all_threads)") | $(mr "$(json_value "$primary" 5d rays_per_second_all_threads)") |"
         if [ -n "$bench_table" ]; then
             echo
             echo "\`bench/shoot_bench\` on 200,000 of the views' primary rays, one thread (Mrays/s):"
