@@ -7,16 +7,20 @@
 // paper 3.3); eval/ measures how often.
 //
 // The paper tests the candidates in no order (its Table 4: 595 tests per
-// ray). Here each leaf's triangles are laid out contiguously at load time,
-// sorted by a lower bound of t that holds for every ray of the leaf's
-// direction face: with dominant axis a and d[a] > 0, a triangle's points
-// have coordinate a at least lo_a (its box's lower side), so a ray from o
-// reaches it no earlier than (lo_a - o[a]) / d[a]; the order of lo_a is that
-// bound's order for every ray of the face. The walk stops as soon as the
-// next triangle's bound exceeds the hit found. Bounds are padded and
-// compared as conservatively as the BVH's slab tests (tracer/bvh.cpp), so
-// stopping never changes the answer; tests hold it to brute force over the
-// leaf's candidates on every ray of real scenes.
+// ray). Here a leaf with many candidates searches them through a BVH of
+// its own (tracer::Bvh over the list, reading the scene's triangles from
+// one shared array), and a smaller leaf's triangles are laid out
+// contiguously at load time, in groups of four tested at once
+// (tracer/watertight4.h, the scalar test's bits), sorted by a lower bound
+// of t that holds for every ray of the leaf's direction face: with dominant
+// axis a and d[a] > 0, a triangle's points have coordinate a at least lo_a
+// (its box's lower side), so a ray from o reaches it no earlier than
+// (lo_a - o[a]) / d[a]; the order of lo_a is that bound's order for every
+// ray of the face. The walk stops as soon as the next group's bound exceeds
+// the hit found. Bounds are padded and compared as conservatively as the
+// BVH's slab tests (tracer/conservative.h), so stopping never changes the
+// answer; tests hold every search to brute force over the leaf's
+// candidates on every ray of real scenes.
 #pragma once
 
 #include <cstdint>
@@ -48,11 +52,11 @@ struct ShootStats {
     std::uint64_t bvh_node_visits = 0;  // in the leaves' BVHs
 
     ShootStats& operator+=(const ShootStats& o) {
-        bvh_node_visits += o.bvh_node_visits;
         rays += o.rays;
         classified += o.classified;
         classification_steps += o.classification_steps;
         triangle_tests += o.triangle_tests;
+        bvh_node_visits += o.bvh_node_visits;
         return *this;
     }
 };
@@ -61,14 +65,16 @@ struct ShootStats {
 // choices against each other and against the BVH).
 enum class CandidateOrder : std::uint8_t {
     kNearestFirst,  // by the lower bound of t, stopping early (the default)
-    kListOrder,     // every candidate, ids ascending (the paper's way)
+    kListOrder,     // every candidate, no early stop (the paper's way)
 };
 struct ShootConfig {
     CandidateOrder order = CandidateOrder::kNearestFirst;
     // Leaves with at least this many candidates search them through a small
     // BVH of their own (tracer::Bvh over the list) instead of the ordered
-    // walk; kNever turns that off. Measured on oa_dm5 and the rooms scene
-    // (bench/shoot_bench.cpp): see the figures in docs/results.md.
+    // walk; kNever turns that off. Measured on oa_dm5's trial-1 file and
+    // the rooms scene (bench/shoot_bench.cpp, 5d-bvh-from-N): 16 to 128
+    // are alike within the noise, 512 is slower (0.53x and 0.75x the BVH
+    // against 0.87x and 0.80x).
     static constexpr std::uint32_t kNever = ~std::uint32_t{0};
     std::uint32_t bvh_min_candidates = 48;
     // How the leaves' BVHs are built (tracer::BvhConfig's defaults, the
