@@ -23,7 +23,6 @@
 
 namespace rc5d::kdtree5d {
 
-
 VisibilityTree::VisibilityTree(const scene::Scene& scene, Tree5D tree, const std::string& source,
                                const ShootConfig& config)
     : tree_(std::move(tree)), config_(config) {
