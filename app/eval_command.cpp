@@ -94,7 +94,9 @@ int run_eval(const EvalOptions& o) {
     std::vector<OutputFile> files;
     if (!o.report.empty()) files.push_back({o.report, std::as_bytes(std::span(report))});
     if (!o.diff_dir.empty()) {
-        std::filesystem::create_directories(o.diff_dir);
+        std::error_code ec;
+        std::filesystem::create_directories(o.diff_dir, ec);
+        if (ec) throw_bad_input("--diff-dir", o.diff_dir + ": " + ec.message());
         pictures.reserve(answers.size());
         for (std::size_t v = 0; v < answers.size(); ++v) {
             pictures.push_back(tracer::encode_png(eval::difference_picture(

@@ -1244,6 +1244,11 @@ TEST_F(BuildCli, EvalAndRenderRefuseBadFilesNamingThem) {
     expect_failure(run({"eval", scene_, vis, "--views", views, "--rays", "sideways"}), 2,
                    {"--rays"});
     expect_failure(run({"eval", scene_, vis}), 2, {"--views"});
+    expect_failure(run({"eval", scene_, vis, "--views", views, "--size", "8x8", "--no-timing",
+                        "--diff-dir", vis + "/pictures"}),
+                   2, {"--diff-dir"});
+    expect_failure(run({"eval", scene_, vis, "--views", views, "--diff-dir", vis}), 2,
+                   {"--diff-dir", "not a folder"});
     expect_failure(run({"render", scene_, "--accel", "5d", "--views", views, "-o", dir_ / "x.png"}),
                    2, {"--vis"});
     expect_failure(run({"render", scene_, "--vis", vis, "--views", views, "-o", dir_ / "x.png"}),
