@@ -3,12 +3,19 @@
 // of searching a leaf's candidates (kdtree5d/shoot.h):
 //   5d         the default: leaves with many candidates through a BVH of
 //              their own, the others by the lower bound of t, stopping early
+//   5d-cursor  the same through a VisibilityTree::Cursor (a ray in the last
+//              ray's leaf skips the walk), as eval and the batch form shoot
+//   walk       classification alone (leaf_of)
 //   5d-ordered every leaf by the lower bound of t, four triangles at once
 //   5d-ordered-scalar  the same, one triangle at a time
 //   5d-bvh-from-N  leaf BVHs from N candidates (the default's threshold
 //              measured against others)
 //   5d-list    every candidate of the leaf, ids ascending (the paper's way)
 // The ratio table after the run gives each against bvh.
+//
+// Rays: "primary" are pixels of the views drawn at random, "image" every
+// pixel of each view in order (256x256, as rc5d-cpu eval shoots them),
+// "random" random origins and directions in and around the scene's box.
 //
 // Trees: the project's rooms scene (gen rooms --rooms 2x2), built at the
 // start with the default sampling at depth 12, so that the benchmark runs
@@ -53,7 +60,7 @@ struct BenchTree {
     std::string name;
     scene::Scene scene;
     kdtree5d::Tree5D tree;
-    std::vector<Ray> primary, random;
+    std::vector<Ray> primary, random, image;
 };
 
 constexpr std::size_t kRaysPerSet = 200000;
@@ -61,6 +68,8 @@ constexpr std::size_t kRaysPerSet = 200000;
 void add_rays(BenchTree& b, const std::vector<scene::Viewpoint>& views) {
     b.primary = tracer::sampled_primary_rays(views, 640, 480, kRaysPerSet, 1);
     b.random = tracer::random_rays(b.scene, kRaysPerSet, 2);
+    // As rc5d-cpu eval shoots them: every pixel of each view in order.
+    b.image = tracer::primary_rays(views, 256, 256);
 }
 
 std::vector<std::unique_ptr<BenchTree>> load_trees() {
@@ -101,11 +110,14 @@ std::vector<std::unique_ptr<BenchTree>> load_trees() {
     return trees;
 }
 
+double per_ray(const benchmark::State& state, std::size_t rays, std::uint64_t count) {
+    return double(count) / (double(rays) * double(state.iterations()));
+}
+
 void report(benchmark::State& state, std::size_t rays, std::uint64_t tests) {
-    const double n = double(rays);
     state.counters["Mrays/s"] =
-        benchmark::Counter(n * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
-    state.counters["tests/ray"] = double(tests) / (n * double(state.iterations()));
+        benchmark::Counter(double(rays) * 1e-6, benchmark::Counter::kIsIterationInvariantRate);
+    state.counters["tests/ray"] = per_ray(state, rays, tests);
 }
 
 void bvh_trace(benchmark::State& state, const BenchTree* b, const std::vector<Ray>* rays) {
@@ -117,10 +129,13 @@ void bvh_trace(benchmark::State& state, const BenchTree* b, const std::vector<Ra
     }
     benchmark::DoNotOptimize(hits);
     report(state, rays->size(), stats.triangle_tests);
+    state.counters["visits/ray"] = per_ray(state, rays->size(), stats.node_visits);
 }
 
-void five_d_trace(benchmark::State& state, const BenchTree* b, const std::vector<Ray>* rays,
-                  kdtree5d::ShootConfig config) {
+// With `cursor`, the rays are shot through one VisibilityTree::Cursor, as
+// eval and the batch form do; without, each ray walks the tree from its root.
+void five_d_run(benchmark::State& state, const BenchTree* b, const std::vector<Ray>* rays,
+                const kdtree5d::ShootConfig& config, bool cursor) {
     const kdtree5d::VisibilityTree vt(b->scene, b->tree, b->name, config);
     // A fast wrong kernel must not hide: every 97th ray against the
     // default search, which the tests hold to brute force.
@@ -134,13 +149,38 @@ void five_d_trace(benchmark::State& state, const BenchTree* b, const std::vector
     kdtree5d::ShootStats stats;
     std::size_t hits = 0;
     for (auto _ : state) {
-        for (const Ray& ray : *rays) hits += vt.intersect(ray, &stats).hit() ? 1 : 0;
+        if (cursor) {
+            kdtree5d::VisibilityTree::Cursor c;
+            for (const Ray& ray : *rays) hits += vt.intersect(ray, c, &stats).hit() ? 1 : 0;
+        } else {
+            for (const Ray& ray : *rays) hits += vt.intersect(ray, &stats).hit() ? 1 : 0;
+        }
     }
     benchmark::DoNotOptimize(hits);
     report(state, rays->size(), stats.triangle_tests);
-    state.counters["steps/ray"] =
-        double(stats.classification_steps) / (double(rays->size()) * double(state.iterations()));
+    state.counters["steps/ray"] = per_ray(state, rays->size(), stats.classification_steps);
     state.counters["MiB"] = double(vt.memory_bytes()) / double(1 << 20);
+    state.counters["visits/ray"] = per_ray(state, rays->size(), stats.bvh_node_visits);
+}
+
+void five_d_trace(benchmark::State& state, const BenchTree* b, const std::vector<Ray>* rays,
+                  kdtree5d::ShootConfig config) {
+    five_d_run(state, b, rays, config, false);
+}
+void five_d_cursor_trace(benchmark::State& state, const BenchTree* b,
+                         const std::vector<Ray>* rays, kdtree5d::ShootConfig config) {
+    five_d_run(state, b, rays, config, true);
+}
+
+// The walk alone (leaf_of): what classification costs of a ray's time.
+void walk_only(benchmark::State& state, const BenchTree* b, const std::vector<Ray>* rays) {
+    const kdtree5d::VisibilityTree vt(b->scene, b->tree, b->name);
+    std::size_t sum = 0;
+    for (auto _ : state) {
+        for (const Ray& ray : *rays) sum += vt.leaf_of(ray).value_or(0);
+    }
+    benchmark::DoNotOptimize(sum);
+    report(state, rays->size(), 0);
 }
 
 // Load time: laying the leaves out and building their BVHs.
@@ -189,7 +229,8 @@ int main(int argc, char** argv) {
             ->Unit(benchmark::kMillisecond)
             ->UseRealTime();
         for (const auto& [set, rays] :
-             {std::pair{"primary/", &b->primary}, std::pair{"random/", &b->random}}) {
+             {std::pair{"primary/", &b->primary}, std::pair{"random/", &b->random},
+              std::pair{"image/", &b->image}}) {
             const std::string key = std::string(set) + b->name;
             auto add = [&](benchmark::internal::Benchmark* bm) {
                 bm->Unit(benchmark::kMillisecond);
@@ -198,6 +239,9 @@ int main(int argc, char** argv) {
             add(benchmark::RegisterBenchmark(("bvh/" + key).c_str(), bvh_trace, b, rays));
             add(benchmark::RegisterBenchmark(("5d/" + key).c_str(), five_d_trace, b, rays,
                                              ShootConfig{}));
+            add(benchmark::RegisterBenchmark(("5d-cursor/" + key).c_str(), five_d_cursor_trace, b,
+                                             rays, ShootConfig{}));
+            add(benchmark::RegisterBenchmark(("walk/" + key).c_str(), walk_only, b, rays));
             // The threshold of leaf BVHs, around the default.
             for (const std::uint32_t from : {16u, 128u, 512u}) {
                 add(benchmark::RegisterBenchmark(

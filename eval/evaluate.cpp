@@ -138,7 +138,8 @@ Group make_group(const scene::Scene& scene, const tracer::Bvh& bvh,
 }
 
 // Rays per second of `shoot` over `rays` on `threads` threads, the fastest
-// of `passes`.
+// of `passes`. `shoot(run)` shoots a run of consecutive rays (in order, one
+// thread) and returns something of the answers, so that the work stays.
 template <typename Shoot>
 double rays_per_second(std::span<const Ray> rays, int threads, int passes, const Shoot& shoot) {
     if (rays.empty()) return 0.0;
@@ -149,12 +150,9 @@ double rays_per_second(std::span<const Ray> rays, int threads, int passes, const
         arena.execute([&] {
             tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.size(), 1024),
                               [&](const tbb::blocked_range<std::size_t>& range) {
-                                  std::uint32_t sink = 0;
-                                  for (std::size_t i = range.begin(); i != range.end(); ++i) {
-                                      sink ^= shoot(rays[i]).id;
-                                  }
                                   // Keep the work from being optimised away.
-                                  volatile std::uint32_t keep = sink;
+                                  volatile std::uint32_t keep =
+                                      shoot(rays.subspan(range.begin(), range.size()));
                                   (void)keep;
                               });
         });
@@ -223,15 +221,31 @@ EvalResult evaluate(const scene::Scene& scene, const tracer::Bvh& bvh,
         std::size_t(tbb::this_task_arena::max_concurrency()),
         tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism)));
     if (config.measure_speed) {
-        const auto by_bvh = [&](const Ray& r) { return bvh.closest_hit(r); };
-        const auto by_5d = [&](const Ray& r) { return tree.intersect(r); };
+        // One ray after another; 5D through a cursor, as its batch form
+        // shoots (kdtree5d/shoot.h: a ray in the last ray's leaf skips the
+        // walk, with the same answer).
+        const auto by_bvh = [&](std::span<const Ray> run) {
+            std::uint32_t sink = 0;
+            for (const Ray& r : run) sink ^= bvh.closest_hit(r).id;
+            return sink;
+        };
+        const auto by_5d = [&](std::span<const Ray> run) {
+            kdtree5d::VisibilityTree::Cursor cursor;
+            std::uint32_t sink = 0;
+            for (const Ray& r : run) sink ^= tree.intersect(r, cursor).id;
+            return sink;
+        };
         const int passes = config.timing_passes;
         result.one_thread.bvh = rays_per_second(all_rays, 1, passes, by_bvh);
         result.one_thread.five_d = rays_per_second(all_rays, 1, passes, by_5d);
         result.all_threads.bvh = rays_per_second(all_rays, result.threads, passes, by_bvh);
         result.all_threads.five_d = rays_per_second(all_rays, result.threads, passes, by_5d);
         if (config.embree) {
-            const auto by_embree = [&](const Ray& r) { return tracer::Hit{config.embree(r)}; };
+            const auto by_embree = [&](std::span<const Ray> run) {
+                std::uint32_t sink = 0;
+                for (const Ray& r : run) sink ^= config.embree(r);
+                return sink;
+            };
             result.one_thread.embree = rays_per_second(all_rays, 1, passes, by_embree);
             result.all_threads.embree =
                 rays_per_second(all_rays, result.threads, passes, by_embree);

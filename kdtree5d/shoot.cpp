@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <unordered_map>
 #include <utility>
@@ -47,12 +49,23 @@ VisibilityTree::VisibilityTree(const scene::Scene& scene, Tree5D tree, const std
     std::unordered_map<std::uint64_t, std::uint32_t> block_of;
     std::vector<std::pair<int, std::uint32_t>> blocks;  // (face, list)
     std::vector<std::uint8_t> reached(node_count, 0);
+    constexpr double kInfinity = std::numeric_limits<double>::infinity();
     for (int face = 0; face < 6; ++face) {
-        std::vector<std::pair<std::uint32_t, Cell5D>> stack{
-            {tree_.roots[std::size_t(face)], tree_.root_cell(face)}};
+        struct Pending {
+            std::uint32_t index;
+            Cell5D cell;
+            LeafCell bounds;  // the walk's decisions on the way here
+        };
+        LeafCell unbounded{};
+        std::fill(std::begin(unbounded.lo), std::end(unbounded.lo), -kInfinity);
+        std::fill(std::begin(unbounded.hi), std::end(unbounded.hi), kInfinity);
+        unbounded.face = face;
+        std::vector<Pending> stack{
+            {tree_.roots[std::size_t(face)], tree_.root_cell(face), unbounded}};
         while (!stack.empty()) {
-            auto [index, cell] = stack.back();
+            Pending at = stack.back();
             stack.pop_back();
+            const std::uint32_t index = at.index;
             // A decoded file is validated (no node reachable twice); a tree
             // made in memory is held to the same.
             RC5D_CHECK(index < node_count && !reached[index]);
@@ -64,13 +77,21 @@ VisibilityTree::VisibilityTree(const scene::Scene& scene, Tree5D tree, const std
                 const auto [it, fresh] = block_of.emplace(key, std::uint32_t(blocks.size()));
                 if (fresh) blocks.emplace_back(face, node.list);
                 walk_[index].child[0] = it->second;
+                walk_[index].child[1] = std::uint32_t(cells_.size());
+                at.bounds.node = index;
+                cells_.push_back(at.bounds);
                 continue;
             }
             const Dim dim = Dim(node.dim);
-            const std::array<Cell5D, 2> halves = cell.split(dim);
-            walk_[index] = WalkNode{halves[0].upper(dim), {node.child[0], node.child[1]}, node.dim};
-            stack.emplace_back(node.child[1], halves[1]);
-            stack.emplace_back(node.child[0], halves[0]);
+            const std::array<Cell5D, 2> halves = at.cell.split(dim);
+            const double split = halves[0].upper(dim);
+            walk_[index] = WalkNode{split, {node.child[0], node.child[1]}, node.dim};
+            Pending lower{node.child[0], halves[0], at.bounds};
+            Pending upper{node.child[1], halves[1], at.bounds};
+            lower.bounds.hi[node.dim] = std::min(lower.bounds.hi[node.dim], split);
+            upper.bounds.lo[node.dim] = std::max(upper.bounds.lo[node.dim], split);
+            stack.push_back(upper);
+            stack.push_back(lower);
         }
     }
 
@@ -138,75 +159,107 @@ VisibilityTree::VisibilityTree(const scene::Scene& scene, Tree5D tree, const std
     }
 
     // The large blocks' BVHs, each over its list (the same tree whichever
-    // thread builds it).
+    // thread builds it), then moved side by side in block order.
     by_id_ = tracer::Bvh::triangles_by_id(scene);
-    bvh_.resize(blocks.size());
+    std::vector<std::unique_ptr<tracer::Bvh>> built(blocks.size());
     tbb::parallel_for(std::size_t{0}, blocks.size(), [&](std::size_t b) {
         if (!with_bvh[b]) return;
-        bvh_[b] =
+        built[b] =
             std::make_unique<tracer::Bvh>(scene, tree_.lists[blocks[b].second], config_.leaf_bvh);
-        bvh_[b]->share_triangles(by_id_.data());
+        built[b]->share_triangles(by_id_.data());
     });
+    block_bvh_.assign(blocks.size(), kNoBvh);
+    bvhs_.reserve(std::size_t(std::count(with_bvh.begin(), with_bvh.end(), 1)));
+    for (std::size_t b = 0; b < blocks.size(); ++b) {
+        if (built[b] == nullptr) continue;
+        block_bvh_[b] = std::uint32_t(bvhs_.size());
+        bvhs_.push_back(std::move(*built[b]));
+    }
 }
 
-std::size_t VisibilityTree::bvh_block_count() const {
-    return std::size_t(std::count_if(bvh_.begin(), bvh_.end(), [](const auto& b) { return b != nullptr; }));
-}
+std::size_t VisibilityTree::bvh_block_count() const { return bvhs_.size(); }
 
 VisibilityTree VisibilityTree::load(const scene::Scene& scene, const std::string& path,
                                     const ShootConfig& config) {
     return VisibilityTree(scene, load_rc5d(path, scene.hash()), path, config);
 }
 
-std::optional<VisibilityTree::Walk> VisibilityTree::walk(const Ray& ray) const {
-    // The ray as a point of ray space, as ray_point() gives it; the common
-    // case, an origin in the box, without the entry point's arithmetic.
+[[gnu::always_inline]] inline bool VisibilityTree::point_of(const Ray& ray, Point& out) const {
+    // The common case, an origin in the box, without the entry point's
+    // arithmetic; the same point as ray_point() gives.
     const glm::vec3& o = ray.org;
     const glm::vec3& d = ray.dir;
-    RayPoint p;
     if (float_box_.contains(o) && std::isfinite(d.x) && std::isfinite(d.y) && std::isfinite(d.z) &&
         !(d.x == 0.0f && d.y == 0.0f && d.z == 0.0f)) {
         for (int k = 0; k < 3; ++k) {
-            p.origin[k] = std::clamp(double(o[k]), tree_.root_lo[k], tree_.root_hi[k]);
+            out.c[k] = std::clamp(double(o[k]), tree_.root_lo[k], tree_.root_hi[k]);
         }
-        p.direction = direction_coordinates(d);
-    } else {
-        const std::optional<RayPoint> entered = ray_point(tree_, ray);
-        if (!entered) return std::nullopt;
-        p = *entered;
+        const DirectionCoordinates dc = direction_coordinates(d);
+        out.c[3] = dc.u;
+        out.c[4] = dc.v;
+        out.face = dc.face.face;
+        return true;
     }
-    const DirectionCoordinates& dc = p.direction;
-    // The point's coordinates in Dim order: x, y, z, u, v.
-    const double coordinate[kDims] = {p.origin.x, p.origin.y, p.origin.z, dc.u, dc.v};
-    std::uint32_t index = tree_.roots[std::size_t(dc.face.face)];
+    const std::optional<RayPoint> p = ray_point(tree_, ray);
+    if (!p) return false;
+    out = Point{{p->origin.x, p->origin.y, p->origin.z, p->direction.u, p->direction.v},
+                p->direction.face.face};
+    return true;
+}
+
+[[gnu::always_inline]] inline VisibilityTree::Walk VisibilityTree::walk(const Point& p) const {
+    std::uint32_t index = tree_.roots[std::size_t(p.face)];
     std::uint32_t steps = 0;
     for (const WalkNode* node = &walk_[index]; node->dim != Node::kLeaf; node = &walk_[index]) {
         // Cell5D's half-open rule, as classify: the midpoint is upper.
-        index = node->child[coordinate[node->dim] < node->split ? 0 : 1];
+        index = node->child[p.c[node->dim] < node->split ? 0 : 1];
         ++steps;
     }
-    return Walk{index, steps, dc.face.face};
+    return Walk{index, steps, p.face};
+}
+
+bool VisibilityTree::LeafCell::contains(const Point& p) const {
+    bool inside = p.face == face;
+    for (int k = 0; k < kDims; ++k) inside &= lo[k] <= p.c[k] && p.c[k] < hi[k];
+    return inside;
 }
 
 std::optional<std::uint32_t> VisibilityTree::leaf_of(const Ray& ray) const {
-    const std::optional<Walk> w = walk(ray);
-    if (!w) return std::nullopt;
-    return w->node;
+    Point p;
+    if (!point_of(ray, p)) return std::nullopt;
+    return walk(p).node;
 }
 
 tracer::Hit VisibilityTree::intersect(const Ray& ray, ShootStats* stats) const {
-    tracer::Hit best;
-    const std::optional<Walk> w = walk(ray);
     if (stats != nullptr) ++stats->rays;
-    if (!w) return best;
+    Point p;
+    if (!point_of(ray, p)) return tracer::Hit{};
+    return shoot_leaf(ray, walk(p), stats);
+}
 
-    const std::uint32_t block = walk_[w->node].child[0];
-    if (const tracer::Bvh* bvh = bvh_[block].get(); bvh != nullptr) {
+tracer::Hit VisibilityTree::intersect(const Ray& ray, Cursor& cursor, ShootStats* stats) const {
+    if (stats != nullptr) ++stats->rays;
+    Point p;
+    if (!point_of(ray, p)) return tracer::Hit{};
+    if (cursor.tree_ == this) {
+        const LeafCell& last = cells_[cursor.cell_];
+        if (last.contains(p)) return shoot_leaf(ray, Walk{last.node, 0, last.face}, stats);
+    }
+    const Walk w = walk(p);
+    cursor.tree_ = this;
+    cursor.cell_ = walk_[w.node].child[1];
+    return shoot_leaf(ray, w, stats);
+}
+
+tracer::Hit VisibilityTree::shoot_leaf(const Ray& ray, const Walk& w, ShootStats* stats) const {
+    tracer::Hit best;
+    const std::uint32_t block = walk_[w.node].child[0];
+    if (const std::uint32_t b = block_bvh_[block]; b != kNoBvh) {
         tracer::RayStats bvh_stats;
-        best = bvh->closest_hit(ray, stats != nullptr ? &bvh_stats : nullptr);
+        best = bvhs_[b].closest_hit(ray, stats != nullptr ? &bvh_stats : nullptr);
         if (stats != nullptr) {
             ++stats->classified;
-            stats->classification_steps += w->steps;
+            stats->classification_steps += w.steps;
             stats->triangle_tests += bvh_stats.triangle_tests;
             stats->bvh_node_visits += bvh_stats.node_visits;
         }
@@ -242,7 +295,7 @@ tracer::Hit VisibilityTree::intersect(const Ray& ray, ShootStats* stats) const {
         // k. Rays from beyond the scene's magnitude round in proportion to
         // their own coordinates: move the origin back as the BVH widens its
         // boxes for them.
-        const int face = w->face;
+        const int face = w.face;
         const int axis = face / 2;
         const float sign = (face & 1) != 0 ? -1.0f : 1.0f;
         const float extra = tracer::extra_padding(ray, magnitude_);
@@ -259,7 +312,7 @@ tracer::Hit VisibilityTree::intersect(const Ray& ray, ShootStats* stats) const {
     }
     if (stats != nullptr) {
         ++stats->classified;
-        stats->classification_steps += w->steps;
+        stats->classification_steps += w.steps;
         stats->triangle_tests += std::min(k, begin + size) - begin;
     }
     return best;
@@ -272,8 +325,9 @@ void VisibilityTree::intersect(std::span<const Ray> rays, std::span<tracer::Hit>
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.size(), 256),
                       [&](const tbb::blocked_range<std::size_t>& range) {
                           ShootStats local;
+                          Cursor cursor;
                           for (std::size_t i = range.begin(); i != range.end(); ++i) {
-                              hits[i] = intersect(rays[i], &local);
+                              hits[i] = intersect(rays[i], cursor, &local);
                           }
                           totals.local() += local;
                       });
@@ -296,9 +350,10 @@ std::size_t VisibilityTree::memory_bytes() const {
            (block_begin_.capacity() + block_size_.capacity()) * sizeof(std::uint32_t) +
            keys_.capacity() * sizeof(float) + groups_.capacity() * sizeof(tracer::Triangle4) +
            by_id_.capacity() * sizeof(tracer::Bvh::LeafTriangle) +
-           std::accumulate(bvh_.begin(), bvh_.end(), std::size_t{0},
-                           [](std::size_t sum, const std::unique_ptr<tracer::Bvh>& b) {
-                               return sum + (b != nullptr ? b->memory_bytes() : 0);
+           cells_.capacity() * sizeof(LeafCell) + block_bvh_.capacity() * sizeof(std::uint32_t) +
+           std::accumulate(bvhs_.begin(), bvhs_.end(), std::size_t{0},
+                           [](std::size_t sum, const tracer::Bvh& b) {
+                               return sum + sizeof b + b.memory_bytes();
                            });
 }
 

@@ -24,7 +24,6 @@
 #pragma once
 
 #include <cstdint>
-#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -101,7 +100,28 @@ public:
     // [ray.tmin, ray.tmax] (tmin >= 0); no hit when the ray falls in no
     // leaf (it misses the root box, or has a zero or non-finite direction).
     [[nodiscard]] tracer::Hit intersect(const Ray& ray, ShootStats* stats = nullptr) const;
-    // The same for every ray, in parallel (TBB); hits[i] answers rays[i].
+
+    // What one thread's queries remember between rays: the leaf the last
+    // ray fell in. A ray in that leaf's cell skips the walk down the tree
+    // (ten dependent steps on a trial-1 tree, a fifth of a ray's time):
+    // five comparisons with the cell's bounds give the same leaf, exactly.
+    // Coherent rays (a picture's pixels in order, a bounce pass over them)
+    // mostly stay in one leaf. A cursor belongs to one thread at a time; it
+    // may go to another tree, which then starts it afresh.
+    class Cursor {
+    public:
+        Cursor() = default;
+
+    private:
+        friend class VisibilityTree;
+        const VisibilityTree* tree_ = nullptr;
+        std::uint32_t cell_ = 0;  // into the tree's leaf cells
+    };
+    // The same answer as intersect(ray, stats), bit for bit.
+    [[nodiscard]] tracer::Hit intersect(const Ray& ray, Cursor& cursor,
+                                        ShootStats* stats = nullptr) const;
+    // The same for every ray, in parallel (TBB), a cursor per run of rays;
+    // hits[i] answers rays[i].
     void intersect(std::span<const Ray> rays, std::span<tracer::Hit> hits,
                    ShootStats* stats = nullptr) const;
 
@@ -125,13 +145,23 @@ public:
     using LeafTriangle = tracer::Bvh::LeafTriangle;
 
 private:
-    // The leaf a ray point falls in, with the steps taken.
+    // The ray as a point of ray space, as ray_point() gives it: its
+    // coordinates in Dim order (x, y, z, u, v) and its direction's face.
+    // False where classify gives nothing.
+    struct Point {
+        double c[kDims];
+        int face;
+    };
+    [[nodiscard]] bool point_of(const Ray& ray, Point& out) const;
+    // The leaf the point falls in, with the steps taken.
     struct Walk {
         std::uint32_t node;
         std::uint32_t steps;
         int face;
     };
-    [[nodiscard]] std::optional<Walk> walk(const Ray& ray) const;
+    [[nodiscard]] Walk walk(const Point& p) const;
+    // The leaf's candidates searched for the ray's nearest hit.
+    [[nodiscard]] tracer::Hit shoot_leaf(const Ray& ray, const Walk& w, ShootStats* stats) const;
 
     Tree5D tree_;
     ShootConfig config_;
@@ -148,6 +178,18 @@ private:
         std::uint8_t dim = Node::kLeaf;
     };
     std::vector<WalkNode> walk_;
+    // Per leaf (a leaf node's child[1]): its cell as the walk decides it,
+    // lo <= c < hi per coordinate in Dim order, where lo is the largest split
+    // the path went up from (-infinity if none) and hi the least it went down
+    // from (+infinity if none): a point is inside exactly when the walk
+    // would reach this leaf.
+    struct LeafCell {
+        double lo[kDims], hi[kDims];
+        std::uint32_t node;
+        int face;
+        [[nodiscard]] bool contains(const Point& p) const;
+    };
+    std::vector<LeafCell> cells_;
     // Blocks are per (face, list): [block_begin_[b], block_begin_[b + 1]).
     std::vector<std::uint32_t> block_begin_;
     // Ordered blocks: per slot (four a group) the padded lower side of the
@@ -156,9 +198,13 @@ private:
     std::vector<float> keys_;
     std::vector<tracer::Triangle4> groups_;
     std::vector<std::uint32_t> block_size_;  // per block: its triangles (0: it has a BVH)
-    // Per block: its BVH, or null where the ordered walk searches it. The
-    // BVHs read their triangles from by_id_ (every triangle by id).
-    std::vector<std::unique_ptr<tracer::Bvh>> bvh_;
+    // Per block: the index of its BVH in bvhs_, or kNoBvh where the ordered
+    // walk searches it. The BVHs lie side by side (one load fewer between a
+    // leaf and its first node) and read their triangles from by_id_ (every
+    // triangle by id).
+    static constexpr std::uint32_t kNoBvh = ~std::uint32_t{0};
+    std::vector<std::uint32_t> block_bvh_;
+    std::vector<tracer::Bvh> bvhs_;
     std::vector<LeafTriangle> by_id_;
 };
 

@@ -111,7 +111,11 @@ inline void save_tree(const std::filesystem::path& path, const Tree5D& tree) {
     return VisibilityTree(scene, std::move(tree), "the tree", config);
 }
 
-// Shooting: tree.intersect(ray, &stats) for one ray, and
+// Shooting: tree.intersect(ray, &stats) for one ray;
+// tree.intersect(ray, cursor, &stats) for one ray of a coherent stream (a
+// VisibilityTree::Cursor per thread remembers the last ray's cell, and a ray
+// in it skips the walk down the tree: the same answer, faster for a
+// picture's pixels in order); and
 // tree.intersect(std::span<const Ray>, std::span<Hit>, &stats) for a batch,
 // in parallel; hits[i] answers rays[i]. A ray that falls in no cell (it
 // misses the scene's box, or its direction is zero or not finite) misses.

@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <bit>
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
@@ -48,11 +50,12 @@ std::vector<Ray> test_rays(const scene::Scene& scene, std::span<const scene::Vie
 
 struct Comparison {
     std::size_t rays = 0, classified = 0, hits = 0, mismatches = 0;
-    ShootStats nearest, list, mixed;
+    ShootStats nearest, list, mixed, cursor;
 };
 
-// Every ray: both orders and the batch form against brute force over the
-// leaf's candidates, and leaf_of against classify.
+// Every ray: both orders, the batch form and shooting through one cursor (the
+// rays in the given order) against brute force over the leaf's candidates,
+// and leaf_of against classify.
 Comparison compare_with_brute_force(const scene::Scene& scene, const Tree5D& tree,
                                     std::span<const Ray> rays) {
     const VisibilityTree nearest(scene, tree, "tree",
@@ -73,6 +76,7 @@ Comparison compare_with_brute_force(const scene::Scene& scene, const Tree5D& tre
     ShootStats batch_stats;
     nearest.intersect(rays, batch, &batch_stats);
     Comparison c;
+    VisibilityTree::Cursor cursor;
     for (std::size_t i = 0; i < rays.size(); ++i) {
         const Ray& ray = rays[i];
         ++c.rays;
@@ -93,9 +97,10 @@ Comparison compare_with_brute_force(const scene::Scene& scene, const Tree5D& tre
         const tracer::Hit b = list.intersect(ray, &c.list);
         const tracer::Hit m = mixed.intersect(ray, &c.mixed);
         const tracer::Hit s = scalar.intersect(ray);
+        const tracer::Hit k = mixed.intersect(ray, cursor, &c.cursor);
         c.hits += expected.hit() ? 1 : 0;
         const bool ok = same_hit(a, expected) && same_hit(b, expected) && same_hit(m, expected) &&
-                        same_hit(s, expected) &&
+                        same_hit(s, expected) && same_hit(k, expected) &&
                         same_hit(batch[i], a);
         if (!ok && ++c.mismatches <= 5) {
             ADD_FAILURE() << "ray " << i << ": brute force " << expected.id << " at " << expected.t
@@ -105,8 +110,13 @@ Comparison compare_with_brute_force(const scene::Scene& scene, const Tree5D& tre
     }
     EXPECT_EQ(batch_stats.rays, c.nearest.rays);
     EXPECT_EQ(batch_stats.triangle_tests, c.nearest.triangle_tests);
-    EXPECT_EQ(batch_stats.classification_steps, c.nearest.classification_steps);
+    // The batch form shoots through a cursor per run of rays.
+    EXPECT_LE(batch_stats.classification_steps, c.nearest.classification_steps);
     EXPECT_EQ(c.nearest.classified, c.classified);
+    // The cursor changes how leaves are found, not what is tested.
+    EXPECT_EQ(c.cursor.classified, c.mixed.classified);
+    EXPECT_EQ(c.cursor.triangle_tests, c.mixed.triangle_tests);
+    EXPECT_LE(c.cursor.classification_steps, c.mixed.classification_steps);
     return c;
 }
 
@@ -132,6 +142,128 @@ TEST(Shoot, EqualsBruteForceOverTheLeafsCandidatesOnEveryRay) {
     // The early stop does cut the walk (list order tests every candidate).
     EXPECT_LT(c.nearest.triangle_tests, c.list.triangle_tests);
     EXPECT_LT(c.mixed.triangle_tests, c.nearest.triangle_tests);
+
+    // Primary rays pixel by pixel mostly stay in the last ray's leaf: the
+    // cursor skips most of the walk.
+    const VisibilityTree vt(scene, tree);
+    ShootStats walked, through_cursor;
+    VisibilityTree::Cursor cursor;
+    for (const Ray& ray : tracer::primary_rays(views, 64, 64)) {
+        (void)vt.intersect(ray, &walked);
+        (void)vt.intersect(ray, cursor, &through_cursor);
+    }
+    std::printf("primary rays: %.2f steps per ray walking, %.2f through a cursor\n",
+                double(walked.classification_steps) / double(walked.rays),
+                double(through_cursor.classification_steps) / double(through_cursor.rays));
+    EXPECT_EQ(through_cursor.triangle_tests, walked.triangle_tests);
+    EXPECT_LT(through_cursor.classification_steps, walked.classification_steps / 2);
+}
+
+// The point of the cell: its centre, as a ray (origin in float, the
+// direction of face (u, v) with u, v floats, so that direction_coordinates
+// gives them back exactly), with one coordinate replaced.
+Ray centre_ray(const Cell5D& cell, Dim dim, double value) {
+    double c[kDims];
+    for (int k = 0; k < kDims; ++k) c[k] = 0.5 * (cell.lower(Dim(k)) + cell.upper(Dim(k)));
+    c[int(dim)] = value;
+    Ray ray;
+    ray.org = glm::vec3(float(c[0]), float(c[1]), float(c[2]));
+    ray.dir = glm::vec3(cell.face.direction(double(float(c[3])), double(float(c[4]))));
+    return ray;
+}
+
+// The float on each side of a split value: the greatest below it and the
+// least at or above it.
+std::pair<float, float> floats_around(double split) {
+    const float f = float(split);
+    const float below = double(f) < split ? f : std::nextafter(f, -INFINITY);
+    const float at = double(f) >= split ? f : std::nextafter(f, INFINITY);
+    return {below, at};
+}
+
+// A cursor left in the leaf on one side of a split must not keep a ray on
+// the other side, down to the split plane itself (half open: the midpoint
+// belongs to the upper child), in every dimension: for every inner node, a
+// ray just below its split and one on or just above it, shot one after the
+// other through one cursor in both orders, each equal to brute force over
+// classify's leaf, and the second of each pair walking (its leaf is not
+// the first's).
+TEST(Shoot, ACursorFollowsTheHalfOpenRuleAcrossEverySplit) {
+    const scene::Scene& scene = testing::small_scene();
+    const Tree5D tree = build_tree(scene, testing::small_config(Strategy::kSize, 9));
+    const VisibilityTree vt(scene, tree, "tree", {.bvh_min_candidates = 16});
+    std::size_t pairs = 0, on_plane = 0;
+    std::array<std::size_t, kDims> per_dim{};
+    for (int face = 0; face < 6; ++face) {
+        std::vector<std::pair<std::uint32_t, Cell5D>> stack{
+            {tree.roots[std::size_t(face)], tree.root_cell(face)}};
+        while (!stack.empty()) {
+            const auto [index, cell] = stack.back();
+            stack.pop_back();
+            const Node& node = tree.nodes[index];
+            if (node.leaf()) continue;
+            const Dim dim = Dim(node.dim);
+            const auto halves = cell.split(dim);
+            stack.emplace_back(node.child[0], halves[0]);
+            stack.emplace_back(node.child[1], halves[1]);
+            const auto [below, at] = floats_around(halves[0].upper(dim));
+            const Ray low = centre_ray(cell, dim, below);
+            const Ray high = centre_ray(cell, dim, at);
+            const auto low_leaf = classify(tree, low);
+            const auto high_leaf = classify(tree, high);
+            ASSERT_TRUE(low_leaf && high_leaf);
+            ASSERT_NE(low_leaf->node, high_leaf->node);
+            for (const bool low_first : {true, false}) {
+                const Ray& first = low_first ? low : high;
+                const Ray& second = low_first ? high : low;
+                const Leaf& second_leaf = low_first ? *high_leaf : *low_leaf;
+                VisibilityTree::Cursor cursor;
+                (void)vt.intersect(first, cursor);
+                ShootStats stats;
+                const tracer::Hit hit = vt.intersect(second, cursor, &stats);
+                EXPECT_GT(stats.classification_steps, 0u) << "node " << index << " dim " << int(dim);
+                EXPECT_TRUE(same_hit(
+                    hit, tracer::nearest_hit(scene, candidates(tree, second_leaf), second)))
+                    << "node " << index;
+                // The same ray again stays in its leaf, without a walk.
+                ShootStats again;
+                EXPECT_TRUE(same_hit(vt.intersect(second, cursor, &again), hit));
+                EXPECT_EQ(again.classification_steps, 0u);
+            }
+            ++pairs;
+            ++per_dim[std::size_t(dim)];
+            on_plane += double(at) == halves[0].upper(dim) ? 1 : 0;
+        }
+    }
+    std::printf("%zu splits (x %zu, y %zu, z %zu, u %zu, v %zu), %zu with a ray on the plane\n",
+                pairs, per_dim[0], per_dim[1], per_dim[2], per_dim[3], per_dim[4], on_plane);
+    for (const std::size_t n : per_dim) EXPECT_GT(n, 0u);
+    // Directions' splits are dyadic, floats themselves: those rays lie on
+    // the plane exactly (origins' splits mostly fall between floats).
+    EXPECT_GE(on_plane, per_dim[3] + per_dim[4]);
+}
+
+// A cursor taken to another tree starts afresh there: every ray walks as
+// far as it does without a cursor.
+TEST(Shoot, ACursorMovedToAnotherTreeWalksIt) {
+    const scene::Scene& scene = testing::small_scene();
+    const VisibilityTree coarse(scene, build_tree(scene, testing::small_config(Strategy::kSize, 3)));
+    const VisibilityTree fine(scene, build_tree(scene, testing::small_config(Strategy::kSize, 8)));
+    // Rays that fall in a leaf of each (one that falls in none leaves the
+    // cursor where it was).
+    std::vector<Ray> rays;
+    for (const Ray& ray : tracer::random_rays(scene, 2000, 9)) {
+        if (coarse.leaf_of(ray) && fine.leaf_of(ray)) rays.push_back(ray);
+    }
+    ASSERT_GT(rays.size(), 1000u);
+    VisibilityTree::Cursor cursor;
+    for (const Ray& ray : rays) {
+        const VisibilityTree& vt = (&ray - rays.data()) % 2 == 0 ? coarse : fine;
+        ShootStats stats, walked;
+        const tracer::Hit hit = vt.intersect(ray, cursor, &stats);
+        ASSERT_TRUE(same_hit(hit, vt.intersect(ray, &walked)));
+        ASSERT_EQ(stats.classification_steps, walked.classification_steps);
+    }
 }
 
 TEST(Shoot, EqualsBruteForceOnARealScene) {
