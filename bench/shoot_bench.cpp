@@ -5,6 +5,9 @@
 //              their own, the others by the lower bound of t, stopping early
 //   5d-cursor  the same through a VisibilityTree::Cursor (a ray in the last
 //              ray's leaf skips the walk), as eval and the batch form shoot
+//   5d-batch   the batch form on one thread: every ray classified, then
+//              the rays shot leaf by leaf (ShootConfig::group_batches)
+//   5d-batch-in-order  the batch form shooting each run of rays in order
 //   walk       classification alone (leaf_of)
 //   5d-ordered every leaf by the lower bound of t, four triangles at once
 //   5d-ordered-scalar  the same, one triangle at a time
@@ -27,6 +30,7 @@
 //
 //   RC5D_SHOOT_BENCH_FILES=oa_dm5=t1.rc5d build/release/bench/shoot_bench
 #include <benchmark/benchmark.h>
+#include <tbb/task_arena.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -172,6 +176,22 @@ void five_d_cursor_trace(benchmark::State& state, const BenchTree* b,
     five_d_run(state, b, rays, config, true);
 }
 
+// The batch form on one thread (a task arena of one), as a renderer that
+// hands over a pass of rays would call it.
+void five_d_batch_trace(benchmark::State& state, const BenchTree* b,
+                        const std::vector<Ray>* rays, kdtree5d::ShootConfig config) {
+    const kdtree5d::VisibilityTree vt(b->scene, b->tree, b->name, config);
+    std::vector<tracer::Hit> hits(rays->size());
+    kdtree5d::ShootStats stats;
+    tbb::task_arena one(1);
+    for (auto _ : state) {
+        one.execute([&] { vt.intersect(*rays, hits, &stats); });
+        benchmark::DoNotOptimize(hits.data());
+    }
+    report(state, rays->size(), stats.triangle_tests);
+    state.counters["steps/ray"] = per_ray(state, rays->size(), stats.classification_steps);
+}
+
 // The walk alone (leaf_of): what classification costs of a ray's time.
 void walk_only(benchmark::State& state, const BenchTree* b, const std::vector<Ray>* rays) {
     const kdtree5d::VisibilityTree vt(b->scene, b->tree, b->name);
@@ -241,6 +261,11 @@ int main(int argc, char** argv) {
                                              ShootConfig{}));
             add(benchmark::RegisterBenchmark(("5d-cursor/" + key).c_str(), five_d_cursor_trace, b,
                                              rays, ShootConfig{}));
+            add(benchmark::RegisterBenchmark(("5d-batch/" + key).c_str(), five_d_batch_trace, b,
+                                             rays, ShootConfig{}));
+            add(benchmark::RegisterBenchmark(("5d-batch-in-order/" + key).c_str(),
+                                             five_d_batch_trace, b, rays,
+                                             ShootConfig{.group_batches = false}));
             add(benchmark::RegisterBenchmark(("walk/" + key).c_str(), walk_only, b, rays));
             // The threshold of leaf BVHs, around the default.
             for (const std::uint32_t from : {16u, 128u, 512u}) {

@@ -321,16 +321,77 @@ tracer::Hit VisibilityTree::shoot_leaf(const Ray& ray, const Walk& w, ShootStats
 void VisibilityTree::intersect(std::span<const Ray> rays, std::span<tracer::Hit> hits,
                                ShootStats* stats) const {
     RC5D_CHECK_EQ(rays.size(), hits.size());
+    // Runs of rays, each through its own cursor. The simple partitioner cuts
+    // the range at the same places on any number of threads, so the
+    // counters (steps skipped by a cursor) are the same too.
+    constexpr std::size_t kRun = 256;
+    const tbb::blocked_range<std::size_t> all(0, rays.size(), kRun);
     tbb::combinable<ShootStats> totals;
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, rays.size(), 256),
-                      [&](const tbb::blocked_range<std::size_t>& range) {
-                          ShootStats local;
-                          Cursor cursor;
-                          for (std::size_t i = range.begin(); i != range.end(); ++i) {
-                              hits[i] = intersect(rays[i], cursor, &local);
-                          }
-                          totals.local() += local;
-                      });
+    const bool grouped = config_.group_batches && rays.size() < kNoCell;
+    if (!grouped) {
+        tbb::parallel_for(
+            all,
+            [&](const tbb::blocked_range<std::size_t>& range) {
+                ShootStats local;
+                Cursor cursor;
+                for (std::size_t i = range.begin(); i != range.end(); ++i) {
+                    hits[i] = intersect(rays[i], cursor, &local);
+                }
+                totals.local() += local;
+            },
+            tbb::simple_partitioner());
+    } else {
+        // Each ray's leaf cell first (through a cursor per run), then the
+        // rays leaf by leaf (a stable counting sort: in their order within a
+        // leaf), so that a leaf's structures are fetched once for all its
+        // rays of the batch rather than once for each.
+        std::vector<std::uint32_t> cell(rays.size());
+        tbb::parallel_for(
+            all,
+            [&](const tbb::blocked_range<std::size_t>& range) {
+                ShootStats local;
+                Cursor cursor;
+                for (std::size_t i = range.begin(); i != range.end(); ++i) {
+                    ++local.rays;
+                    Point p;
+                    if (!point_of(rays[i], p)) {
+                        cell[i] = kNoCell;
+                        hits[i] = tracer::Hit{};
+                        continue;
+                    }
+                    if (cursor.tree_ != this || !cells_[cursor.cell_].contains(p)) {
+                        const Walk w = walk(p);
+                        local.classification_steps += w.steps;
+                        cursor.tree_ = this;
+                        cursor.cell_ = walk_[w.node].child[1];
+                    }
+                    cell[i] = cursor.cell_;
+                }
+                totals.local() += local;
+            },
+            tbb::simple_partitioner());
+        std::vector<std::uint32_t> start(cells_.size() + 1, 0);
+        for (const std::uint32_t c : cell) {
+            if (c != kNoCell) ++start[c + 1];
+        }
+        std::partial_sum(start.begin(), start.end(), start.begin());
+        std::vector<std::uint32_t> order(start.back());
+        for (std::size_t i = 0; i < rays.size(); ++i) {
+            if (cell[i] != kNoCell) order[start[cell[i]]++] = std::uint32_t(i);
+        }
+        tbb::parallel_for(
+            tbb::blocked_range<std::size_t>(0, order.size(), kRun),
+            [&](const tbb::blocked_range<std::size_t>& range) {
+                ShootStats local;
+                for (std::size_t k = range.begin(); k != range.end(); ++k) {
+                    const std::uint32_t i = order[k];
+                    const LeafCell& leaf = cells_[cell[i]];
+                    hits[i] = shoot_leaf(rays[i], Walk{leaf.node, 0, leaf.face}, &local);
+                }
+                totals.local() += local;
+            },
+            tbb::simple_partitioner());
+    }
     if (stats != nullptr) {
         totals.combine_each([&](const ShootStats& s) { *stats += s; });
     }

@@ -82,6 +82,11 @@ struct ShootConfig {
     // The ordered walk tests four triangles at once (tracer/watertight4.h,
     // the same bits as the scalar test); false: one at a time.
     bool simd = true;
+    // The batch form classifies every ray first and then shoots the rays
+    // leaf by leaf, so that a leaf's structures come into the cache once per
+    // batch (the same hits; bench/shoot_bench's 5d-batch against
+    // 5d-batch-in-order); false: each run of rays in its order.
+    bool group_batches = true;
 };
 
 // A loaded .rc5d tree over its scene, ready to shoot. Immutable once built:
@@ -120,8 +125,10 @@ public:
     // The same answer as intersect(ray, stats), bit for bit.
     [[nodiscard]] tracer::Hit intersect(const Ray& ray, Cursor& cursor,
                                         ShootStats* stats = nullptr) const;
-    // The same for every ray, in parallel (TBB), a cursor per run of rays;
-    // hits[i] answers rays[i].
+    // The same for every ray, in parallel (TBB); hits[i] answers rays[i].
+    // The rays are classified through a cursor per run and then shot leaf
+    // by leaf (ShootConfig::group_batches). The counters are the same on any
+    // number of threads.
     void intersect(std::span<const Ray> rays, std::span<tracer::Hit> hits,
                    ShootStats* stats = nullptr) const;
 
@@ -190,6 +197,7 @@ private:
         [[nodiscard]] bool contains(const Point& p) const;
     };
     std::vector<LeafCell> cells_;
+    static constexpr std::uint32_t kNoCell = ~std::uint32_t{0};  // a ray in no leaf
     // Blocks are per (face, list): [block_begin_[b], block_begin_[b + 1]).
     std::vector<std::uint32_t> block_begin_;
     // Ordered blocks: per slot (four a group) the padded lower side of the

@@ -120,7 +120,7 @@ for trial in "${chosen[@]}"; do
     if [ -x "$bench" ]; then
         echo "== trial $trial: shoot_bench (5D, BVH and Embree on the same rays, one thread)" >&2
         bench_table=$(RC5D_SHOOT_BENCH_ROOMS=0 RC5D_SHOOT_BENCH_FILES="$scene=$vis" "$bench" \
-            --benchmark_filter="^(bvh|5d|embree)/primary/" 2>/dev/null |
+            --benchmark_filter="^(bvh|5d|5d-cursor|embree)/(primary|image)/" 2>/dev/null |
             awk '/ratio of each/ { on = 1 } on' || true)
     fi
 
@@ -156,7 +156,7 @@ for trial in "${chosen[@]}"; do
         echo "| ours | $(num "$(json_value "$primary" 5d tests_per_ray)" "%.2f") | $(num "$(json_value "$primary" 5d speedup_vs_naive)" "%.0f") | $(num "$(json_value "$primary" bvh tests_per_ray)" "%.2f") | $(num "$(json_value "$primary" bvh speedup_vs_naive)" "%.0f") |"
         paper_table4 "$trial"
         echo
-        echo "Rays per second on the same primary rays (\`rc5d-cpu eval\`, fastest of 3 passes):"
+        echo "Rays per second on the same primary rays, pixel by pixel (\`rc5d-cpu eval\`, fastest of 3 passes; 5D through a cursor, which lets a ray in the last ray's cell skip the walk):"
         echo
         echo "| | BVH, 1 thread | 5D, 1 thread | 5D / BVH | Embree, 1 thread | 5D / Embree | BVH, all threads | 5D, all threads |"
         echo "|---|---:|---:|---:|---:|---:|---:|---:|"
@@ -168,7 +168,7 @@ for trial in "${chosen[@]}"; do
         echo "| Mrays/s | $(mr "$b1") | $(mr "$f1") | $(ratio "$f1" "$b1") | $(mr "$e1") | $(ratio "$f1" "$e1") | $(mr "$(json_value "$primary" bvh rays_per_second_all_threads)") | $(mr "$(json_value "$primary" 5d rays_per_second_all_threads)") |"
         if [ -n "$bench_table" ]; then
             echo
-            echo "\`bench/shoot_bench\` on 200,000 of the views' primary rays, one thread (Mrays/s):"
+            echo "\`bench/shoot_bench\`, one thread (Mrays/s): \`primary\` is 200,000 pixels of the views drawn at random, \`image\` every pixel of each view in order at 256 x 256 (as eval shoots them); \`5d-cursor\` shoots through a \`VisibilityTree::Cursor\`, as eval's 5D timing does, \`5d\` walks the tree for every ray:"
             echo
             echo '```'
             echo "$bench_table"

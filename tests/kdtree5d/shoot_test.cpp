@@ -6,6 +6,7 @@
 #include "kdtree5d/shoot.h"
 
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 
 #include <array>
 #include <bit>
@@ -75,6 +76,25 @@ Comparison compare_with_brute_force(const scene::Scene& scene, const Tree5D& tre
     std::vector<tracer::Hit> batch(rays.size());
     ShootStats batch_stats;
     nearest.intersect(rays, batch, &batch_stats);
+    // The batch form's other choices: leaf BVHs grouped by leaf, and each
+    // run in order without grouping; and the counters on one thread and two
+    // (the same, whatever the scheduling).
+    const VisibilityTree in_order(scene, tree, "tree",
+                                  {.bvh_min_candidates = 16, .group_batches = false});
+    std::vector<tracer::Hit> grouped(rays.size()), ungrouped(rays.size());
+    ShootStats grouped_stats[2], ungrouped_stats;
+    for (const int threads : {1, 2}) {
+        tbb::task_arena arena(threads);
+        arena.execute([&] { mixed.intersect(rays, grouped, &grouped_stats[threads - 1]); });
+    }
+    in_order.intersect(rays, ungrouped, &ungrouped_stats);
+    for (const ShootStats* s : {&grouped_stats[1], &ungrouped_stats}) {
+        EXPECT_EQ(s->rays, grouped_stats[0].rays);
+        EXPECT_EQ(s->classified, grouped_stats[0].classified);
+        EXPECT_EQ(s->classification_steps, grouped_stats[0].classification_steps);
+        EXPECT_EQ(s->triangle_tests, grouped_stats[0].triangle_tests);
+        EXPECT_EQ(s->bvh_node_visits, grouped_stats[0].bvh_node_visits);
+    }
     Comparison c;
     VisibilityTree::Cursor cursor;
     for (std::size_t i = 0; i < rays.size(); ++i) {
@@ -101,7 +121,8 @@ Comparison compare_with_brute_force(const scene::Scene& scene, const Tree5D& tre
         c.hits += expected.hit() ? 1 : 0;
         const bool ok = same_hit(a, expected) && same_hit(b, expected) && same_hit(m, expected) &&
                         same_hit(s, expected) && same_hit(k, expected) &&
-                        same_hit(batch[i], a);
+                        same_hit(batch[i], a) && same_hit(grouped[i], a) &&
+                        same_hit(ungrouped[i], a);
         if (!ok && ++c.mismatches <= 5) {
             ADD_FAILURE() << "ray " << i << ": brute force " << expected.id << " at " << expected.t
                           << ", nearest-first " << a.id << " at " << a.t << ", list order "
