@@ -184,6 +184,10 @@ VisibilityTree VisibilityTree::load(const scene::Scene& scene, const std::string
     return VisibilityTree(scene, load_rc5d(path, scene.hash()), path, config);
 }
 
+// point_of and walk are forced inline, filling the coordinates in place: a
+// std::optional<RayPoint> returned by value and copied into the walk's
+// array cost store-forwarding stalls that halved the walk's speed
+// (shoot_bench walk/: 11 against 26 Mrays/s).
 [[gnu::always_inline]] inline bool VisibilityTree::point_of(const Ray& ray, Point& out) const {
     // The common case, an origin in the box, without the entry point's
     // arithmetic; the same point as ray_point() gives.

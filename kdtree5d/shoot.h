@@ -21,6 +21,12 @@
 // BVH's slab tests (tracer/conservative.h), so stopping never changes the
 // answer; tests hold every search to brute force over the leaf's
 // candidates on every ray of real scenes.
+//
+// Finding the leaf is a walk of one comparison per level (ten on a trial-1
+// tree, a fifth of a ray's time). Coherent rays skip it: a Cursor keeps the
+// last ray's leaf cell, and a ray inside it is that leaf's. The batch form
+// classifies every ray so, then shoots the rays leaf by leaf, so that an
+// incoherent batch fetches each leaf's structures once.
 #pragma once
 
 #include <cstdint>
