@@ -241,18 +241,22 @@ tracer::Hit VisibilityTree::intersect(const Ray& ray, ShootStats* stats) const {
     return shoot_leaf(ray, walk(p), stats);
 }
 
-tracer::Hit VisibilityTree::intersect(const Ray& ray, Cursor& cursor, ShootStats* stats) const {
-    if (stats != nullptr) ++stats->rays;
-    Point p;
-    if (!point_of(ray, p)) return tracer::Hit{};
+VisibilityTree::Walk VisibilityTree::locate(const Point& p, Cursor& cursor) const {
     if (cursor.tree_ == this) {
         const LeafCell& last = cells_[cursor.cell_];
-        if (last.contains(p)) return shoot_leaf(ray, Walk{last.node, 0, last.face}, stats);
+        if (last.contains(p)) return Walk{last.node, 0, last.face};
     }
     const Walk w = walk(p);
     cursor.tree_ = this;
     cursor.cell_ = walk_[w.node].child[1];
-    return shoot_leaf(ray, w, stats);
+    return w;
+}
+
+tracer::Hit VisibilityTree::intersect(const Ray& ray, Cursor& cursor, ShootStats* stats) const {
+    if (stats != nullptr) ++stats->rays;
+    Point p;
+    if (!point_of(ray, p)) return tracer::Hit{};
+    return shoot_leaf(ray, locate(p, cursor), stats);
 }
 
 tracer::Hit VisibilityTree::shoot_leaf(const Ray& ray, const Walk& w, ShootStats* stats) const {
@@ -322,58 +326,55 @@ tracer::Hit VisibilityTree::shoot_leaf(const Ray& ray, const Walk& w, ShootStats
     return best;
 }
 
+namespace {
+
+// fn(begin, end, stats) over [0, count) in runs of 256, in parallel, each
+// run's counters added to `totals`. The simple partitioner cuts the range at
+// the same places on any number of threads, so a cursor per run skips the
+// same steps whatever the scheduling.
+template <typename Fn>
+void for_each_run(std::size_t count, tbb::combinable<ShootStats>& totals, Fn&& fn) {
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, count, 256),
+        [&](const tbb::blocked_range<std::size_t>& range) {
+            ShootStats local;
+            fn(range.begin(), range.end(), local);
+            totals.local() += local;
+        },
+        tbb::simple_partitioner());
+}
+
+}  // namespace
+
 void VisibilityTree::intersect(std::span<const Ray> rays, std::span<tracer::Hit> hits,
                                ShootStats* stats) const {
     RC5D_CHECK_EQ(rays.size(), hits.size());
-    // Runs of rays, each through its own cursor. The simple partitioner cuts
-    // the range at the same places on any number of threads, so the
-    // counters (steps skipped by a cursor) are the same too.
-    constexpr std::size_t kRun = 256;
-    const tbb::blocked_range<std::size_t> all(0, rays.size(), kRun);
     tbb::combinable<ShootStats> totals;
-    const bool grouped = config_.group_batches && rays.size() < kNoCell;
-    if (!grouped) {
-        tbb::parallel_for(
-            all,
-            [&](const tbb::blocked_range<std::size_t>& range) {
-                ShootStats local;
-                Cursor cursor;
-                for (std::size_t i = range.begin(); i != range.end(); ++i) {
-                    hits[i] = intersect(rays[i], cursor, &local);
-                }
-                totals.local() += local;
-            },
-            tbb::simple_partitioner());
+    if (!config_.group_batches || rays.size() >= kNoCell) {
+        for_each_run(rays.size(), totals, [&](std::size_t begin, std::size_t end, ShootStats& local) {
+            Cursor cursor;
+            for (std::size_t i = begin; i != end; ++i) hits[i] = intersect(rays[i], cursor, &local);
+        });
     } else {
         // Each ray's leaf cell first (through a cursor per run), then the
         // rays leaf by leaf (a stable counting sort: in their order within a
         // leaf), so that a leaf's structures are fetched once for all its
         // rays of the batch rather than once for each.
         std::vector<std::uint32_t> cell(rays.size());
-        tbb::parallel_for(
-            all,
-            [&](const tbb::blocked_range<std::size_t>& range) {
-                ShootStats local;
-                Cursor cursor;
-                for (std::size_t i = range.begin(); i != range.end(); ++i) {
-                    ++local.rays;
-                    Point p;
-                    if (!point_of(rays[i], p)) {
-                        cell[i] = kNoCell;
-                        hits[i] = tracer::Hit{};
-                        continue;
-                    }
-                    if (cursor.tree_ != this || !cells_[cursor.cell_].contains(p)) {
-                        const Walk w = walk(p);
-                        local.classification_steps += w.steps;
-                        cursor.tree_ = this;
-                        cursor.cell_ = walk_[w.node].child[1];
-                    }
-                    cell[i] = cursor.cell_;
+        for_each_run(rays.size(), totals, [&](std::size_t begin, std::size_t end, ShootStats& local) {
+            Cursor cursor;
+            for (std::size_t i = begin; i != end; ++i) {
+                ++local.rays;
+                Point p;
+                if (!point_of(rays[i], p)) {
+                    cell[i] = kNoCell;
+                    hits[i] = tracer::Hit{};
+                    continue;
                 }
-                totals.local() += local;
-            },
-            tbb::simple_partitioner());
+                local.classification_steps += locate(p, cursor).steps;
+                cell[i] = cursor.cell_;
+            }
+        });
         std::vector<std::uint32_t> start(cells_.size() + 1, 0);
         for (const std::uint32_t c : cell) {
             if (c != kNoCell) ++start[c + 1];
@@ -383,18 +384,13 @@ void VisibilityTree::intersect(std::span<const Ray> rays, std::span<tracer::Hit>
         for (std::size_t i = 0; i < rays.size(); ++i) {
             if (cell[i] != kNoCell) order[start[cell[i]]++] = std::uint32_t(i);
         }
-        tbb::parallel_for(
-            tbb::blocked_range<std::size_t>(0, order.size(), kRun),
-            [&](const tbb::blocked_range<std::size_t>& range) {
-                ShootStats local;
-                for (std::size_t k = range.begin(); k != range.end(); ++k) {
-                    const std::uint32_t i = order[k];
-                    const LeafCell& leaf = cells_[cell[i]];
-                    hits[i] = shoot_leaf(rays[i], Walk{leaf.node, 0, leaf.face}, &local);
-                }
-                totals.local() += local;
-            },
-            tbb::simple_partitioner());
+        for_each_run(order.size(), totals, [&](std::size_t begin, std::size_t end, ShootStats& local) {
+            for (std::size_t k = begin; k != end; ++k) {
+                const std::uint32_t i = order[k];
+                const LeafCell& leaf = cells_[cell[i]];
+                hits[i] = shoot_leaf(rays[i], Walk{leaf.node, 0, leaf.face}, &local);
+            }
+        });
     }
     if (stats != nullptr) {
         totals.combine_each([&](const ShootStats& s) { *stats += s; });

@@ -173,6 +173,10 @@ private:
         int face;
     };
     [[nodiscard]] Walk walk(const Point& p) const;
+    // The point's leaf through the cursor: the cursor's own when the point
+    // lies in its cell (no steps), else by the walk, which the cursor then
+    // keeps.
+    [[nodiscard]] Walk locate(const Point& p, Cursor& cursor) const;
     // The leaf's candidates searched for the ray's nearest hit.
     [[nodiscard]] tracer::Hit shoot_leaf(const Ray& ray, const Walk& w, ShootStats* stats) const;
 
