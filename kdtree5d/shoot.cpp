@@ -256,7 +256,17 @@ tracer::Hit VisibilityTree::intersect(const Ray& ray, Cursor& cursor, ShootStats
     if (stats != nullptr) ++stats->rays;
     Point p;
     if (!point_of(ray, p)) return tracer::Hit{};
-    return shoot_leaf(ray, locate(p, cursor), stats);
+    // locate() written out, with a call of shoot_leaf on each path: through
+    // locate() and one call, eval's 5D rate on trial 1 was 5% lower (6.05
+    // against 6.4 Mrays/s, two runs each).
+    if (cursor.tree_ == this) {
+        const LeafCell& last = cells_[cursor.cell_];
+        if (last.contains(p)) return shoot_leaf(ray, Walk{last.node, 0, last.face}, stats);
+    }
+    const Walk w = walk(p);
+    cursor.tree_ = this;
+    cursor.cell_ = walk_[w.node].child[1];
+    return shoot_leaf(ray, w, stats);
 }
 
 tracer::Hit VisibilityTree::shoot_leaf(const Ray& ray, const Walk& w, ShootStats* stats) const {
