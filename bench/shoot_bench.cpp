@@ -188,6 +188,13 @@ void five_d_batch_trace(benchmark::State& state, const BenchTree* b,
         one.execute([&] { vt.intersect(*rays, hits, &stats); });
         benchmark::DoNotOptimize(hits.data());
     }
+    // As five_d_run: every 97th answer against the single-ray query.
+    for (std::size_t i = 0; i < rays->size(); i += 97) {
+        if (hits[i].id != vt.intersect((*rays)[i]).id) {
+            state.SkipWithError("the batch form disagrees with the single-ray query");
+            return;
+        }
+    }
     report(state, rays->size(), stats.triangle_tests);
     state.counters["steps/ray"] = per_ray(state, rays->size(), stats.classification_steps);
 }
