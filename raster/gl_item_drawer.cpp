@@ -180,8 +180,11 @@ void GlItemDrawer::draw(const ItemSet& items, const View& view, ItemBuffer& out)
         }
     }
 
+    // A window (View::window) offsets the frame's viewport: with y negated
+    // above, GL's window y runs down the picture, so the window's corner
+    // (x0, y0) moves to the framebuffer's origin.
     resize_framebuffer(w, h);
-    gl_.Viewport(0, 0, w, h);
+    gl_.Viewport(-view.x0, -view.y0, view.full_width(), view.full_height());
     for (GLenum off : {GL_BLEND, GL_CULL_FACE, GL_DITHER, GL_MULTISAMPLE, GL_SCISSOR_TEST,
                        GL_STENCIL_TEST, GL_POLYGON_OFFSET_FILL, GL_DEPTH_CLAMP,
                        GL_SAMPLE_ALPHA_TO_COVERAGE, GL_RASTERIZER_DISCARD}) {

@@ -107,6 +107,19 @@ Ray AreaSampleView::pixel_ray(int i, int j, int width, int height) const {
     return ray;
 }
 
+View View::window(int wx0, int wy0, int w, int h) const {
+    check_viewport(w, h);
+    RC5D_CHECK(wx0 >= 0 && wy0 >= 0 && wx0 + w <= width && wy0 + h <= height);
+    View out = *this;
+    out.frame_width = full_width();
+    out.frame_height = full_height();
+    out.x0 = x0 + wx0;
+    out.y0 = y0 + wy0;
+    out.width = w;
+    out.height = h;
+    return out;
+}
+
 View camera_view(const scene::PinholeCamera& camera, double near, double far) {
     check_viewport(camera.width(), camera.height());
     View view;

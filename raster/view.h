@@ -20,10 +20,28 @@ inline constexpr int kMaxViewportSize = 4096;
 // -w <= x, y, z <= w, with window x = (x/w + 1) / 2 * width. Rows are stored
 // top to bottom: row j is window y = height - j from the bottom, so clip
 // y = +w is the top edge of row 0.
+//
+// A view may be a window of a larger frame: the matrix then maps to a
+// frame_width x frame_height viewport, and the picture is that viewport's
+// pixels [x0, x0 + width) x [y0, y0 + height) (rows down from the top).
+// SoftRenderer snaps corners and places depth planes in the frame's pixel
+// grid, so a window's pixels are those of the whole frame's render, bit for
+// bit; the OpenGL backends offset their viewport, and their own float
+// viewport transform may round an edge pixel differently. frame_width == 0
+// (the default): no window, the frame is the picture.
 struct View {
     glm::dmat4 world_to_clip{1.0};
     int width = 1;   // 1 .. kMaxViewportSize
     int height = 1;  // 1 .. kMaxViewportSize
+    int x0 = 0, y0 = 0;
+    int frame_width = 0, frame_height = 0;  // 0, or 1 .. kMaxViewportSize
+
+    // The viewport the matrix maps to.
+    [[nodiscard]] int full_width() const { return frame_width == 0 ? width : frame_width; }
+    [[nodiscard]] int full_height() const { return frame_height == 0 ? height : frame_height; }
+    // The window [x0, x0 + width) x [y0, y0 + height) of this view's picture
+    // (which must hold it), in the same frame.
+    [[nodiscard]] View window(int x0, int y0, int width, int height) const;
 };
 
 // A point-sample: from `origin`, the directions of one face whose (u, v) lie

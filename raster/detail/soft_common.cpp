@@ -8,9 +8,18 @@
 
 namespace rc5d::raster::detail {
 
-ViewConstants::ViewConstants(const View& view) : width(view.width), height(view.height) {
+ViewConstants::ViewConstants(const View& view)
+    : width(view.width),
+      height(view.height),
+      x0(view.x0),
+      y0(view.y0),
+      offset_x(view.x0 * kSubpixelScale),
+      offset_y(view.y0 * kSubpixelScale) {
     RC5D_CHECK(width >= 1 && width <= kMaxViewportSize);
     RC5D_CHECK(height >= 1 && height <= kMaxViewportSize);
+    const int frame_width = view.full_width(), frame_height = view.full_height();
+    RC5D_CHECK(frame_width <= kMaxViewportSize && frame_height <= kMaxViewportSize);
+    RC5D_CHECK(x0 >= 0 && y0 >= 0 && x0 + width <= frame_width && y0 + height <= frame_height);
     const glm::dmat4& clip = view.world_to_clip;  // clip[column][row]
     for (int c = 0; c < 4; ++c) {
         m[0][c] = static_cast<float>(clip[c][0]);
@@ -18,10 +27,10 @@ ViewConstants::ViewConstants(const View& view) : width(view.width), height(view.
         m[2][c] = static_cast<float>(0.5 * (clip[c][3] - clip[c][2]));
         m[3][c] = static_cast<float>(clip[c][3]);
     }
-    half_width = 0.5f * float(width);
-    half_height = 0.5f * float(height);
-    guard_x = 1.0f + 2.0f * kGuardBand / float(width);
-    guard_y = 1.0f + 2.0f * kGuardBand / float(height);
+    half_width = 0.5f * float(frame_width);
+    half_height = 0.5f * float(frame_height);
+    guard_x = 1.0f + 2.0f * kGuardBand / float(frame_width);
+    guard_y = 1.0f + 2.0f * kGuardBand / float(frame_height);
 }
 
 namespace {
@@ -79,12 +88,14 @@ DepthPlane depth_plane(const SnappedVertex (&p)[3]) {
 
 namespace {
 
-// The plane's value at the box origin (out.i0, out.j0) and its steps per
+// The plane's value at the pixel nearest its origin and its steps per
 // pixel.
 void place_depth(const DepthPlane& plane, TriangleSetup& out) {
     const SnappedVertex& o = plane.origin;
-    out.d_origin = static_cast<float>(o.d + plane.a * (double(out.i0) * kSubpixelScale - o.x) +
-                                      plane.b * (double(out.j0) * kSubpixelScale - o.y));
+    out.di0 = nearest_centre(o.x);
+    out.dj0 = nearest_centre(o.y);
+    out.d_origin = static_cast<float>(o.d + plane.a * (double(out.di0) * kSubpixelScale - o.x) +
+                                      plane.b * (double(out.dj0) * kSubpixelScale - o.y));
     out.d_dx = static_cast<float>(plane.a * kSubpixelScale);
     out.d_dy = static_cast<float>(plane.b * kSubpixelScale);
 }

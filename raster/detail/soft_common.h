@@ -22,9 +22,10 @@ namespace rc5d::raster::detail {
 // Subpixel bits of snapped vertex positions (llvmpipe's FIXED_ORDER).
 inline constexpr int kSubpixelBits = 8;
 inline constexpr int kSubpixelScale = 1 << kSubpixelBits;
-// Window x and y stay within [-kGuardBand, size + kGuardBand] without
+// Frame x and y stay within [-kGuardBand, size + kGuardBand] without
 // clipping: snapped positions are then below 2^22 in magnitude, where
-// rounding by the 1.5 * 2^23 trick is exact round-to-nearest-even.
+// rounding by the 1.5 * 2^23 trick is exact round-to-nearest-even, both in
+// the frame and relative to a window of it.
 inline constexpr float kGuardBand = 8192.0f;
 inline constexpr float kRoundMagic = 12582912.0f;  // 1.5 * 2^23
 static_assert((kMaxViewportSize + kGuardBand) * kSubpixelScale < float(1 << 22),
@@ -39,11 +40,20 @@ static_assert((kMaxViewportSize + kGuardBand) * kSubpixelScale < float(1 << 22),
 // are dense. The row is formed in double, so w - z does not cancel per
 // vertex (the float dot product with the point still rounds, relative to
 // the terms: far from the world origin, less precision).
+//
+// Windows (View's x0, y0): everything up to snapping happens in the frame,
+// whose viewport the matrix maps to (the guard band is the frame's too),
+// and snapped positions are then moved by the window's corner, a whole
+// number of pixels, exactly. With depth planes placed at a pixel fixed to
+// the triangle (TriangleSetup::di0), every pixel of a window is decided by
+// the same numbers as in the whole frame's render.
 struct ViewConstants {
     float m[4][4];  // rows x, y, e, w of the clip transform, m[row][column]
-    float half_width, half_height;
+    float half_width, half_height;  // of the frame
     float guard_x, guard_y;  // |x| <= guard_x * w keeps x inside the guard band
-    int width, height;
+    int width, height;       // of the picture (the window)
+    int x0, y0;              // the window's corner in the frame, in pixels
+    std::int32_t offset_x, offset_y;  // the same in 1/256 pixel
 
     explicit ViewConstants(const View& view);
 };
@@ -80,17 +90,24 @@ struct SnappedVertex {
 };
 
 // Perspective divide, viewport, snapping: x_w = ndc * half + half, then
-// (x_w - 0.5) * 256 rounded; rows run down, so y uses -ndc.
+// (x_w - 0.5) * 256 rounded, in the frame, then moved to the window; rows
+// run down, so y uses -ndc.
 inline SnappedVertex project(const ViewConstants& vc, const ClipVertex& c) {
     const float nx = c.x / c.w;
     const float ny = c.y / c.w;
     const float wx = nx * vc.half_width + vc.half_width;
     const float wy = (-ny) * vc.half_height + vc.half_height;
     SnappedVertex s;
-    s.x = static_cast<std::int32_t>(round_even((wx - 0.5f) * float(kSubpixelScale)));
-    s.y = static_cast<std::int32_t>(round_even((wy - 0.5f) * float(kSubpixelScale)));
+    s.x = static_cast<std::int32_t>(round_even((wx - 0.5f) * float(kSubpixelScale))) - vc.offset_x;
+    s.y = static_cast<std::int32_t>(round_even((wy - 0.5f) * float(kSubpixelScale))) - vc.offset_y;
     s.d = c.e / c.w;
     return s;
+}
+
+// The pixel whose centre is nearest a snapped position (ties up), the same
+// pixel of the frame in every window of it.
+inline std::int32_t nearest_centre(std::int32_t snapped) {
+    return (snapped + kSubpixelScale / 2) >> kSubpixelBits;  // arithmetic
 }
 
 // Whether the box [min_x, max_x] x [min_y, max_y] of snapped positions holds
@@ -178,7 +195,10 @@ struct TriangleSetup {
     std::int64_t step_x[3];  // F(i + 1, j) - F(i, j)
     std::int64_t step_y[3];  // F(i, j + 1) - F(i, j)
     bool fits_int32;         // F fits in int32 everywhere in the box
-    float d_origin;          // reversed depth at (i0, j0)
+    // The depth plane is placed at pixel (di0, dj0), the one nearest its
+    // origin corner: not at the box origin, which a window can move.
+    int di0, dj0;
+    float d_origin;          // reversed depth at (di0, dj0)
     float d_dx, d_dy;        // its steps per pixel
     float d_min, d_max;      // the corners' depth range, which pixels keep to
     std::int32_t id;         // the triangle's id (ids are below 2^31)
@@ -213,11 +233,11 @@ inline std::int64_t area2(const SnappedVertex (&v)[3]) {
            (std::int64_t{v[2].x} - v[0].x) * (std::int64_t{v[1].y} - v[0].y);
 }
 
-// The plane's reversed depth at (i0 + di, j0 + dj): (d_origin + d_dx di) +
-// d_dy dj.
+// The plane's reversed depth at pixel (i0 + di, j0 + dj): with
+// (x, y) = that pixel - (di0, dj0), (d_origin + d_dx x) + d_dy y.
 inline float plane_depth(const TriangleSetup& t, int di, int dj) {
-    const float dx = t.d_dx * float(di);
-    const float dy = t.d_dy * float(dj);
+    const float dx = t.d_dx * float(t.i0 + di - t.di0);
+    const float dy = t.d_dy * float(t.j0 + dj - t.dj0);
     return (t.d_origin + dx) + dy;
 }
 
@@ -239,9 +259,9 @@ inline bool pixel_depth(const TriangleSetup& t, float plane, float& d) {
 struct Framebuffer;
 
 // The parts of setup_triangle and rasterize_scalar that the kernels' path
-// for one-pixel triangles shares: the depth plane through the corners p and
-// their range (the box origin out.i0, out.j0 must be set), and the depth
-// test and write of the covered pixel (i0 + di, j0 + dj).
+// for one-pixel triangles shares: the depth plane through the corners p,
+// placed at the pixel nearest p[0], and their range, and the depth test and
+// write of the covered pixel (i0 + di, j0 + dj).
 void setup_depth(const SnappedVertex (&p)[3], TriangleSetup& out);
 void write_pixel(const TriangleSetup& t, int di, int dj, Framebuffer& fb);
 

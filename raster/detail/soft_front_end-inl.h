@@ -34,11 +34,16 @@ namespace hn = hwy::HWY_NAMESPACE;
 // subpixel units (64 pixels) each way are set up in the front end.
 constexpr std::int32_t kSmallExtent = 1 << 14;
 
+// The pixel nearest each snapped position (nearest_centre).
+HWY_INLINE VI nearest_centres(VI snapped) {
+    return hn::ShiftRight<kSubpixelBits>(snapped + hn::Set(DI(), kSubpixelScale / 2));
+}
+
 // setup_depth's plane (d_origin, d_dx, d_dy) for the lanes `needed` of
-// corners x, y, d (oriented for positive area) and box origin i0, j0: the
-// same double operations in the same order, a half vector at a time (each
-// half only if it holds a needed lane), so the same bits. The other lanes
-// give what they give.
+// corners x, y, d (oriented for positive area), placed at the pixel (i0,
+// j0) nearest corner 0 (nearest_centres): the same double operations in the
+// same order, a half vector at a time (each half only if it holds a needed
+// lane), so the same bits. The other lanes give what they give.
 template <typename Mask>
 void depth_planes(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI i0, VI j0, Mask needed,
                   VF& origin, VF& step_x, VF& step_y) {
@@ -49,9 +54,9 @@ void depth_planes(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI i0, V
     const SnappedVertex v[3] = {{hn::GetLane(x[0]), hn::GetLane(y[0]), hn::GetLane(d[0])},
                                 {hn::GetLane(x[1]), hn::GetLane(y[1]), hn::GetLane(d[1])},
                                 {hn::GetLane(x[2]), hn::GetLane(y[2]), hn::GetLane(d[2])}};
+    (void)i0;
+    (void)j0;
     TriangleSetup t{};
-    t.i0 = hn::GetLane(i0);
-    t.j0 = hn::GetLane(j0);
     setup_depth(v, t);
     origin = hn::Set(df, t.d_origin);
     step_x = hn::Set(df, t.d_dx);
@@ -146,9 +151,10 @@ void draw_single_pixels(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI
         ay[k] = ry[k] + cy;
     }
     VF origin, step_x, step_y;
-    depth_planes(ax, ay, rd, i0, j0, inside, origin, step_x, step_y);
+    const VI depth_i = nearest_centres(ax[0]), depth_j = nearest_centres(ay[0]);
+    depth_planes(ax, ay, rd, depth_i, depth_j, inside, origin, step_x, step_y);
     constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(float);
-    alignas(64) std::int32_t pi[kMax], pj[kMax], mask[kMax], pk[kMax];
+    alignas(64) std::int32_t pi[kMax], pj[kMax], mask[kMax], pk[kMax], qi[kMax], qj[kMax];
     alignas(64) float ld[3][kMax], po[kMax], px[kMax], py[kMax];
     for (int k = 0; k < 3; ++k) hn::Store(rd[k], df, ld[k]);
     hn::Store(origin, df, po);
@@ -156,6 +162,8 @@ void draw_single_pixels(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI
     hn::Store(step_y, df, py);
     hn::Store(i0, di, pi);
     hn::Store(j0, di, pj);
+    hn::Store(depth_i, di, qi);
+    hn::Store(depth_j, di, qj);
     hn::Store(hn::VecFromMask(di, inside), di, mask);
     hn::Store(index, di, pk);
     for (std::size_t lane = 0; lane < hn::Lanes(di); ++lane) {
@@ -163,6 +171,8 @@ void draw_single_pixels(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI
         TriangleSetup t{};
         t.i0 = t.i1 = pi[lane];
         t.j0 = t.j1 = pj[lane];
+        t.di0 = qi[lane];
+        t.dj0 = qj[lane];
         t.d_origin = po[lane];
         t.d_dx = px[lane];
         t.d_dy = py[lane];
@@ -294,29 +304,33 @@ struct BatchTests {
         VF nx0, nx1, ny0, ny1;
         quotient_range(0, nx0, nx1);
         quotient_range(1, ny0, ny1);
-        // Snapped-position bounds as project() forms them (rows run down, so
-        // y swaps its ends), in 1/256 pixel.
+        // Snapped-position bounds as project() forms them before moving
+        // them to the window (rows run down, so y swaps its ends), in 1/256
+        // pixel of the frame.
         const VF half = hn::Set(df, 0.5f), scale = hn::Set(df, float(kSubpixelScale));
         const auto snapped = [&](VF ndc, float half_size) {
             const VF h = hn::Set(df, half_size);
             return ((ndc * h + h) - half) * scale;
         };
-        const auto centre_between = [&](VF s0, VF s1, float half_size, int size) {
+        // The window's pixels are the frame's first .. last.
+        const auto centre_between = [&](VF s0, VF s1, float half_size, int first_centre,
+                                        int last_centre) {
             // 1/16 pixel plus 2^-17 of the positions' size: far above the
             // rounding of either computation.
             const VF relative = hn::Set(df, 0x1p-17f);
             const VF base = hn::Set(df, 16.0f + half_size * float(kSubpixelScale) * 0x1p-17f);
             const VF slack = base + relative * hn::Max(hn::Abs(s0), hn::Abs(s1));
             const VF inv = hn::Set(df, 1.0f / float(kSubpixelScale));
-            const VF first = hn::Max(zero, hn::Ceil((s0 - slack) * inv));
-            const VF last = hn::Min(hn::Set(df, float(size - 1)), hn::Floor((s1 + slack) * inv));
+            const VF first = hn::Max(hn::Set(df, float(first_centre)), hn::Ceil((s0 - slack) * inv));
+            const VF last =
+                hn::Min(hn::Set(df, float(last_centre)), hn::Floor((s1 + slack) * inv));
             return first > last;  // false for NaN
         };
         const auto none_x = centre_between(snapped(nx0, vc.half_width), snapped(nx1, vc.half_width),
-                                           vc.half_width, vc.width);
-        const auto none_y =
-            centre_between(snapped(hn::Neg(ny1), vc.half_height),
-                           snapped(hn::Neg(ny0), vc.half_height), vc.half_height, vc.height);
+                                           vc.half_width, vc.x0, vc.x0 + vc.width - 1);
+        const auto none_y = centre_between(snapped(hn::Neg(ny1), vc.half_height),
+                                           snapped(hn::Neg(ny0), vc.half_height), vc.half_height,
+                                           vc.y0, vc.y0 + vc.height - 1);
         return hn::And(ahead, hn::Or(none_x, none_y));
     }
 };
@@ -384,6 +398,7 @@ struct FrontEndConstants {
     VF half_width, half_height, guard_x, guard_y;
     VF half, scale, magic;     // 0.5, kSubpixelScale, kRoundMagic
     VI round_up;               // kSubpixelScale - 1
+    VI offset_x, offset_y;     // the window's corner (ViewConstants)
     VI last_column, last_row;  // of the viewport
     VI iota;                   // 0, 1, 2, ...
     // Whether a clip coordinate may overflow float or be NaN, which then
@@ -404,6 +419,8 @@ struct FrontEndConstants {
         scale = hn::Set(df, float(kSubpixelScale));
         magic = hn::Set(df, kRoundMagic);
         round_up = hn::Set(di, kSubpixelScale - 1);
+        offset_x = hn::Set(di, vc.offset_x);
+        offset_y = hn::Set(di, vc.offset_y);
         last_column = hn::Set(di, vc.width - 1);
         last_row = hn::Set(di, vc.height - 1);
         iota = hn::Iota(di, 0);
@@ -565,8 +582,8 @@ HWY_INLINE SnappedCorners snap(const FrontEndConstants& k, const ClipCorners& cl
         rx = hn::IfThenElseZero(rx == rx, rx);
         ry = hn::IfThenElseZero(ry == ry, ry);
 #endif
-        s.x[c] = hn::ConvertTo(di, rx);
-        s.y[c] = hn::ConvertTo(di, ry);
+        s.x[c] = hn::ConvertTo(di, rx) - k.offset_x;
+        s.y[c] = hn::ConvertTo(di, ry) - k.offset_y;
     }
     return s;
 }
@@ -769,8 +786,8 @@ HWY_INLINE void set_up_small(const FrontEndConstants& k, LiveVector& v, SmallSet
         out.step_x[e] = hn::Neg(dy);
         out.step_y[e] = dx;
     }
-    depth_planes(x, y, d, v.box.i0, v.box.j0, hn::And(out.small, v.live), out.d_origin, out.d_dx,
-                 out.d_dy);
+    depth_planes(x, y, d, nearest_centres(x[0]), nearest_centres(y[0]), hn::And(out.small, v.live),
+                 out.d_origin, out.d_dx, out.d_dy);
 }
 
 // Binning: the vector's live lanes, compacted, into the next slots of

@@ -80,6 +80,9 @@ HWY_INLINE bool set_up_slot(const ItemSet& items, const ViewConstants& vc,
         setup.step_y[e] = scratch.step_y[e][n];
     }
     setup.fits_int32 = true;
+    // Where set_up_small placed the plane: at the pixel nearest corner 0.
+    setup.di0 = nearest_centre(scratch.x[0][n]);
+    setup.dj0 = nearest_centre(scratch.y[0][n]);
     setup.d_origin = scratch.d_origin[n];
     setup.d_dx = scratch.d_dx[n];
     setup.d_dy = scratch.d_dy[n];

@@ -133,7 +133,7 @@ HWY_INLINE std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c,
     for (int column = (x0 - xa) / lanes * lanes; column <= x1 - xa; column += lanes) {
         const VI offset = hn::Set(di, column) + c.iota;
         const auto columns = hn::AndNot(offset < start, hn::Not(offset > end));
-        const VI di_v = offset + hn::Set(di, xa - t.i0);
+        const VI di_v = offset + hn::Set(di, xa - t.di0);
         const VF column_depth = c.d_origin + c.d_dx * hn::ConvertTo(df, di_v);
         VI edge[3];
         for (int k = 0; k < kEdges; ++k) {
@@ -142,9 +142,9 @@ HWY_INLINE std::int32_t draw_box(const TriangleSetup& t, const SpanConstants& c,
         const std::size_t first = std::size_t(y0) * width + std::size_t(xa + column);
         std::int32_t* depth = fb.depth_bits.data() + first;
         std::int32_t* owner = fb.id_data() + first;
-        // The row's depth part d_dy * float(j - j0), the row number kept as
+        // The row's depth part d_dy * float(j - dj0), the row number kept as
         // an exact float.
-        VF row = hn::Set(df, float(y0 - t.j0));
+        VF row = hn::Set(df, float(y0 - t.dj0));
         VI column_low = none;
         for (int j = y0; j <= y1; ++j, depth += width, owner += width, row = row + one) {
             const VI old_d = hn::LoadU(di, depth);
@@ -223,9 +223,10 @@ int draw_narrow(const TriangleSetup& t, Framebuffer& fb) {
                   (column * c.step_x[k] + row * hn::Set(di, std::int32_t(t.step_y[k])));
         step[k] = hn::Set(di, std::int32_t(t.step_y[k] * kNarrowRows));
     }
-    const VF column_depth = c.d_origin + c.d_dx * hn::ConvertTo(df, column);
+    const VF column_depth =
+        c.d_origin + c.d_dx * hn::ConvertTo(df, column + hn::Set(di, t.i0 - t.di0));
     const VF d_dy = hn::Set(df, t.d_dy), rows_step = hn::Set(df, float(kNarrowRows));
-    VF row_number = hn::ConvertTo(df, row);  // j - j0, exact
+    VF row_number = hn::ConvertTo(df, row + hn::Set(di, t.j0 - t.dj0));  // j - dj0, exact
     const std::size_t width = std::size_t(fb.width);
     int j = t.j0;
     for (; j + kNarrowRows - 1 <= t.j1; j += kNarrowRows, row_number = row_number + rows_step) {
@@ -338,8 +339,10 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
     constexpr int kB = Framebuffer::kBlock;
     // Bounds on the float depth of any pixel of the box: the plane's value
     // at the corners, widened by more than the rounding of plane_depth.
-    const float margin = (std::abs(t.d_origin) + std::abs(t.d_dx) * float(t.i1 - t.i0) +
-                          std::abs(t.d_dy) * float(t.j1 - t.j0)) *
+    const float reach_x = float(std::max(std::abs(t.i0 - t.di0), std::abs(t.i1 - t.di0)));
+    const float reach_y = float(std::max(std::abs(t.j0 - t.dj0), std::abs(t.j1 - t.dj0)));
+    const float margin = (std::abs(t.d_origin) + std::abs(t.d_dx) * reach_x +
+                          std::abs(t.d_dy) * reach_y) *
                              0x1p-20f +
                          std::numeric_limits<float>::min();
     for (int by = t.j0 / kB; by <= t.j1 / kB; ++by) {
@@ -361,8 +364,8 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
         // so over a block they are largest at the corner the steps point to
         // and least at the opposite one. Their row parts are this row's.
         const int high_y = t.d_dy > 0.0f ? y1 : y0;
-        const float dy_hi = t.d_dy * float(high_y - t.j0);
-        const float dy_lo = t.d_dy * float(y0 + y1 - high_y - t.j0);
+        const float dy_hi = t.d_dy * float(high_y - t.dj0);
+        const float dy_lo = t.d_dy * float(y0 + y1 - high_y - t.dj0);
         const auto next_block = [&] {
             for (int k = 0; k < 3; ++k) at_xa[k] += t.step_x[k] * kB;
         };
@@ -371,8 +374,8 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
             const int x0 = std::max(xa, t.i0), x1 = std::min(xa + kB - 1, t.i1);
             const int high_x = t.d_dx > 0.0f ? x1 : x0;
             // plane_depth's operations, in its order.
-            const float d_hi = (t.d_origin + t.d_dx * float(high_x - t.i0)) + dy_hi;
-            const float d_lo = (t.d_origin + t.d_dx * float(x0 + x1 - high_x - t.i0)) + dy_lo;
+            const float d_hi = (t.d_origin + t.d_dx * float(high_x - t.di0)) + dy_hi;
+            const float d_lo = (t.d_origin + t.d_dx * float(x0 + x1 - high_x - t.di0)) + dy_lo;
             // Pixels are the plane kept to [d_min, d_max] (for a clipped
             // piece that range is the whole polygon's, which its plane need
             // not meet), and clamping is monotone: so are the bounds (d_max

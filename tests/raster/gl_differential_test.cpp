@@ -271,6 +271,72 @@ protected:
         }
     }
 
+    // Windows of backend `context`'s renders (View::window: the frame's
+    // viewport offset) against its own render of the whole view, cropped,
+    // with 32f depth on the views up to 128^2: the left half, a centre
+    // quarter and a random window of each. A pixel that differs is judged
+    // as above in the frame's pixel grid: the backend's float viewport
+    // transform places the corners a little differently when the viewport
+    // moves, which only edge pixels and ties may show.
+    static void run_windows(const std::string& context) {
+        const std::unique_ptr<Renderer> gl = make_renderer(context, {.gl_depth = GlDepth::k32f});
+        TestRng rng(29);
+        Tally t;
+        std::vector<std::string> defects;
+        for (const DifferentialScene& s : *scenes_) {
+            for (const DifferentialView& v : s.views) {
+                if (v.size > 128) continue;
+                const View& view = v.view.view;
+                ItemBuffer whole;
+                gl->render(*s.items, view, whole);
+                const DepthModel model(s.scene, view);
+                const rc5d::testing::PixelCheck edges(s.scene, view);
+                const int w = view.width, h = view.height;
+                const int x0 = int(rng.below(std::uint32_t(w))), y0 = int(rng.below(std::uint32_t(h)));
+                const std::array<std::array<int, 4>, 3> boxes = {
+                    {{0, 0, w / 2, h},
+                     {w / 4, h / 4, w / 2, h / 2},
+                     {x0, y0, 1 + int(rng.below(std::uint32_t(w - x0))),
+                      1 + int(rng.below(std::uint32_t(h - y0)))}}};
+                for (const auto& [bx, by, bw, bh] : boxes) {
+                    ItemBuffer got;
+                    gl->render(*s.items, view.window(bx, by, bw, bh), got);
+                    ++t.views;
+                    for (int j = 0; j < bh; ++j) {
+                        for (int i = 0; i < bw; ++i) {
+                            const std::uint32_t a = whole.id_at(bx + i, by + j), b = got.id_at(i, j);
+                            if (a == kNoItem && b == kNoItem) continue;
+                            ++t.covered;
+                            if (a == b) {
+                                ++t.equal;
+                                continue;
+                            }
+                            const Judgement judgement =
+                                classify(model, edges, GlDepth::k32f, a, b, bx + i, by + j);
+                            if (judgement.kind == PixelClass::kTie) ++t.tie;
+                            if (judgement.kind == PixelClass::kEdge) ++t.edge;
+                            if (judgement.kind == PixelClass::kDefect) {
+                                ++t.defect;
+                                defects.push_back(s.name + " " + v.kind + " " +
+                                                  std::to_string(v.size) + ": " + judgement.detail);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        std::printf(
+            "%s, windows of the frame: %zu windows, %zu covered pixels, %zu equal to the whole "
+            "render's (%.4f%%), %zu edge, %zu tie, %zu defects\n",
+            context.c_str(), t.views, t.covered, t.equal, 100.0 * t.equal_share(), t.edge, t.tie,
+            t.defect);
+        EXPECT_GT(t.covered, 0u);
+        EXPECT_EQ(t.defect, 0u);
+        for (std::size_t k = 0; k < defects.size() && k < 10; ++k) {
+            ADD_FAILURE() << "defect: " << defects[k];
+        }
+    }
+
 private:
     static void tally(const DifferentialScene& s, const DifferentialView& v, const ItemBuffer& gl,
                       GlDepth depth, Tally& t, std::vector<std::string>& defects) {
@@ -337,6 +403,18 @@ TEST_F(GlDifferential, OsmesaMatchesSoftButForTiesAndEdges) {
     std::string why;
     if (!available("osmesa", why)) GTEST_SKIP() << "no osmesa backend here: " << why;
     run("osmesa");
+}
+
+TEST_F(GlDifferential, EglWindowsAreTheirFramesPixelsButForTiesAndEdges) {
+    std::string why;
+    if (!available("egl", why)) GTEST_SKIP() << "no egl backend here: " << why;
+    run_windows("egl");
+}
+
+TEST_F(GlDifferential, OsmesaWindowsAreTheirFramesPixelsButForTiesAndEdges) {
+    std::string why;
+    if (!available("osmesa", why)) GTEST_SKIP() << "no osmesa backend here: " << why;
+    run_windows("osmesa");
 }
 
 // Two walls facing the eye along +X, at x = far_x (ids 0, 1) and near_x

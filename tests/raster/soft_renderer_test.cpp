@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <bit>
 #include <cstring>
@@ -453,6 +454,69 @@ TEST(SoftRenderer, EverySimdTargetMatchesTheScalarReferenceBitForBit) {
     }
     std::printf("compared %d renders on each of %zu targets\n", compared / int(targets.size()),
                 targets.size());
+}
+
+// A window of a view (View::window) against the whole view's render,
+// cropped: the same ids and depth bits on every pixel, on the scalar
+// reference and every SIMD target (snapping and depth planes are fixed to
+// the frame, not to the window). The windows include single pixels, the
+// halves and quarters a cell's split keeps, windows at every edge and a
+// window of a window.
+TEST(SoftRenderer, AWindowIsItsFramesPixelsBitForBit) {
+    TestRng rng(53);
+    SoftRenderer renderer;
+    std::size_t windows = 0, pixels = 0, drawn = 0;
+    for (const auto& [name, s] : test_scenes(true)) {
+        const ItemSet items(s);
+        for (const auto& view : mixed_views(s, rng, 9)) {
+            ItemBuffer whole;
+            whole.with_depth = true;
+            renderer.render(items, view.view, whole);
+            const int w = view.view.width, h = view.view.height;
+            std::vector<std::array<int, 4>> boxes = {
+                {0, 0, w / 2, h}, {w / 2, 0, w - w / 2, h}, {0, h / 2, w, h - h / 2},
+                {w / 4, h / 4, w / 4, h / 4}, {w - 1, h - 1, 1, 1}, {0, 0, 1, 1}};
+            for (int k = 0; k < 3; ++k) {
+                const int x0 = int(rng.below(std::uint32_t(w))), y0 = int(rng.below(std::uint32_t(h)));
+                boxes.push_back({x0, y0, 1 + int(rng.below(std::uint32_t(w - x0))),
+                                 1 + int(rng.below(std::uint32_t(h - y0)))});
+            }
+            for (const auto& [x0, y0, ww, wh] : boxes) {
+                View window = view.view.window(x0, y0, ww, wh);
+                // A window of a window, where there is room: the same frame.
+                if (ww >= 2 && wh >= 2 && (x0 + y0) % 2 == 0) {
+                    window = window.window(1, 1, ww - 1, wh - 1);
+                }
+                const std::string what = name + " " + view.name + " window " +
+                                         std::to_string(window.x0) + "," +
+                                         std::to_string(window.y0) + " " +
+                                         std::to_string(window.width) + "x" +
+                                         std::to_string(window.height);
+                expect_same_as_reference(items, window, what);
+                ItemBuffer got;
+                got.with_depth = true;
+                renderer.render(items, window, got);
+                ItemBuffer crop;
+                crop.width = window.width;
+                crop.height = window.height;
+                for (int j = 0; j < window.height; ++j) {
+                    for (int i = 0; i < window.width; ++i) {
+                        const int fi = window.x0 + i, fj = window.y0 + j;
+                        crop.ids.push_back(whole.id_at(fi, fj));
+                        crop.depth.push_back(whole.depth[std::size_t(fj) * std::size_t(w) +
+                                                         std::size_t(fi)]);
+                        drawn += whole.id_at(fi, fj) != kNoItem ? 1 : 0;
+                    }
+                }
+                expect_identical(got, crop, what);
+                ++windows;
+                pixels += crop.ids.size();
+            }
+        }
+    }
+    std::printf("%zu windows, %zu pixels (%zu drawn), each the frame's on every target\n", windows,
+                pixels, drawn);
+    EXPECT_GT(drawn, pixels / 4);
 }
 
 // A wall filling the view, layers just behind it (a few ulps to 1e-5 of its
