@@ -124,6 +124,33 @@ void add_runs(const std::uint32_t* row, int width, std::uint32_t first, TileItem
     }
 }
 
+// Renders the tiles `range` of a tiles_x x tiles_y grid over `view`'s
+// picture (all of them when range.columns == 0) into `scratch`, in the
+// view's frame, and returns their lists; `u_bounds`, `v_bounds` are the
+// whole grid's bounds.
+TileGrid render_tiles(raster::Renderer& renderer, const raster::ItemSet& items,
+                      const raster::View& view, int tiles_x, int tiles_y, TileRange range,
+                      const std::vector<double>& u_bounds, const std::vector<double>& v_bounds,
+                      raster::ItemBuffer& scratch) {
+    check_tiling(view.width, tiles_x);
+    check_tiling(view.height, tiles_y);
+    if (range.columns == 0) range = {0, 0, tiles_x, tiles_y};
+    RC5D_CHECK(range.x0 >= 0 && range.y0 >= 0 && range.columns >= 1 && range.rows >= 1 &&
+               range.x0 + range.columns <= tiles_x && range.y0 + range.rows <= tiles_y);
+    const int tw = view.width / tiles_x, th = view.height / tiles_y;
+    const bool whole = range.columns == tiles_x && range.rows == tiles_y;
+    renderer.render(items,
+                    whole ? view
+                          : view.window(range.x0 * tw, range.y0 * th, range.columns * tw,
+                                        range.rows * th),
+                    scratch);
+    const auto slice = [](const std::vector<double>& bounds, int first, int count) {
+        return std::vector<double>(bounds.begin() + first, bounds.begin() + first + count + 1);
+    };
+    return TileGrid(scratch, TileWindow{range.x0, range.y0, range.columns, range.rows, tiles_x, tiles_y},
+                    slice(u_bounds, range.x0, range.columns), slice(v_bounds, range.y0, range.rows));
+}
+
 void count(RestrictionStats* stats, bool kept) {
     if (stats == nullptr) return;
     ++(kept ? stats->kept : stats->refused);
@@ -152,12 +179,19 @@ double tile_bound(double lo, double hi, int k, int tiles) {
 
 TileGrid::TileGrid(const raster::ItemBuffer& buffer, int tiles_x, int tiles_y,
                    std::vector<double> u_bounds, std::vector<double> v_bounds)
-    : u_bounds_(std::move(u_bounds)), v_bounds_(std::move(v_bounds)) {
+    : TileGrid(buffer, TileWindow{0, 0, tiles_x, tiles_y, tiles_x, tiles_y}, std::move(u_bounds),
+               std::move(v_bounds)) {}
+
+TileGrid::TileGrid(const raster::ItemBuffer& buffer, const TileWindow& window,
+                   std::vector<double> u_bounds, std::vector<double> v_bounds)
+    : window_(window), u_bounds_(std::move(u_bounds)), v_bounds_(std::move(v_bounds)) {
+    const int tiles_x = window.columns, tiles_y = window.rows;
     check_tiling(buffer.width, tiles_x);
     check_tiling(buffer.height, tiles_y);
+    RC5D_CHECK(window.x0 >= 0 && window.y0 >= 0 && window.x0 + tiles_x <= window.tiles_x &&
+               window.y0 + tiles_y <= window.tiles_y);
     RC5D_CHECK_EQ(u_bounds_.size(), std::size_t(tiles_x) + 1);
     RC5D_CHECK_EQ(v_bounds_.size(), std::size_t(tiles_y) + 1);
-    window_ = {0, 0, tiles_x, tiles_y, tiles_x, tiles_y};
     tile_width_ = buffer.width / tiles_x;
     tile_height_ = buffer.height / tiles_y;
     offsets_.reserve(std::size_t(tiles_x) * std::size_t(tiles_y) + 1);
@@ -299,11 +333,10 @@ PointSample PointSample::render(raster::Renderer& renderer, const raster::ItemSe
     s.view_.far = point_sample_far(spec.root_lo, spec.root_hi, spec.face);
     s.render_width_ = spec.width;
     s.render_height_ = spec.height;
-    renderer.render(items, s.view_.view(spec.width, spec.height), scratch);
     // Columns run along u, rows along v (row 0 at v0): PointSampleView.
-    s.grid_ =
-        TileGrid(scratch, spec.tiles_u, spec.tiles_v, tile_bounds(spec.u0, spec.u1, spec.tiles_u),
-                 tile_bounds(spec.v0, spec.v1, spec.tiles_v));
+    s.grid_ = render_tiles(renderer, items, s.view_.view(spec.width, spec.height), spec.tiles_u,
+                           spec.tiles_v, spec.window, tile_bounds(spec.u0, spec.u1, spec.tiles_u),
+                           tile_bounds(spec.v0, spec.v1, spec.tiles_v), scratch);
     return s;
 }
 
@@ -349,10 +382,10 @@ AreaSample AreaSample::render(raster::Renderer& renderer, const raster::ItemSet&
     s.view_.far = area_sample_far(spec.root_lo, spec.root_hi, d);
     s.render_width_ = spec.width;
     s.render_height_ = spec.height;
-    renderer.render(items, s.view_.view(spec.width, spec.height), scratch);
-    s.grid_ = TileGrid(scratch, spec.tiles_x, spec.tiles_y,
-                       tile_bounds(spec.box_lo[p], spec.box_hi[p], spec.tiles_x),
-                       tile_bounds(spec.box_lo[q], spec.box_hi[q], spec.tiles_y));
+    s.grid_ = render_tiles(renderer, items, s.view_.view(spec.width, spec.height), spec.tiles_x,
+                           spec.tiles_y, spec.window,
+                           tile_bounds(spec.box_lo[p], spec.box_hi[p], spec.tiles_x),
+                           tile_bounds(spec.box_lo[q], spec.box_hi[q], spec.tiles_y), scratch);
     return s;
 }
 

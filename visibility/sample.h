@@ -15,13 +15,17 @@
 // the caller renders again.
 //
 // Restriction and fresh renders. A restricted sample holds the lists of its
-// render's window. A fresh render of the same range at the same pixel pitch
-// sees the same pixel rays, but through another matrix whose float transform
-// rounds differently, so a pixel on an edge or a tie (coplanar overlapping
-// triangles) can differ; elsewhere the two agree (sample_test.cpp counts
-// both). Whether a child restricts a sample or renders anew must therefore
-// follow from the tree alone, never from what a cache happens to hold, to
-// keep the build a pure function of its inputs (DESIGN.md, Determinism).
+// render's window. A fresh render of the window alone (the spec's `window`:
+// the same frame, raster::View::window) gives the same sample bit for bit
+// on SoftRenderer, which snaps and places depth planes in the frame's pixel
+// grid. A fresh render of the same range at the same pixel pitch in a frame
+// of its own sees the same pixel rays, but through another matrix whose
+// float transform rounds differently, so a pixel on an edge or a tie
+// (coplanar overlapping triangles) can differ; elsewhere the two agree
+// (sample_test.cpp checks the first and counts the second). Whether a child
+// restricts a sample or renders anew must therefore follow from the tree
+// alone, never from what a cache happens to hold, to keep the build a pure
+// function of its inputs (DESIGN.md, Determinism).
 //
 // Witnesses. Each (id, pixels) entry of a tile carries the first pixel, in
 // row-major order within the tile, that saw the id, in the pixel coordinates
@@ -72,6 +76,13 @@ struct TileWindow {
     friend bool operator==(const TileWindow&, const TileWindow&) = default;
 };
 
+// Which tiles of a sample's grid to render: columns [x0, x0 + columns) and
+// rows [y0, y0 + rows); columns == 0 for the whole grid.
+struct TileRange {
+    int x0 = 0, y0 = 0;
+    int columns = 0, rows = 0;
+};
+
 // A window of a render's tile lists. Tiles are tile_width x tile_height
 // pixels, in row-major order; a tile's list is sorted by id.
 class TileGrid {
@@ -82,6 +93,11 @@ public:
     // values) and `v_bounds` (tiles_y + 1) the tiles' bounds in whatever the
     // columns and rows measure (direction or side coordinates).
     TileGrid(const raster::ItemBuffer& buffer, int tiles_x, int tiles_y,
+             std::vector<double> u_bounds, std::vector<double> v_bounds);
+    // The same for `buffer` holding only the tiles `window` of a grid
+    // (window.columns x window.rows of them, bounds to match): what
+    // restricting the whole grid's lists to that window gives.
+    TileGrid(const raster::ItemBuffer& buffer, const TileWindow& window,
              std::vector<double> u_bounds, std::vector<double> v_bounds);
 
     [[nodiscard]] const TileWindow& window() const { return window_; }
@@ -174,6 +190,9 @@ struct PointSampleSpec {
     // dividing the pixels.
     int width = 32, height = 32;
     int tiles_u = 4, tiles_v = 4;
+    // Only these tiles of that grid are rendered, in its frame: the sample
+    // restricted() to them, bit for bit on SoftRenderer (see the top).
+    TileRange window;
 };
 
 // Paper 3.3.1: what is visible from one point over a cell's direction
@@ -227,6 +246,7 @@ struct AreaSampleSpec {
     // and (side.axis + 2) % 3 (rows), as for PointSampleSpec.
     int width = 32, height = 32;
     int tiles_x = 4, tiles_y = 4;
+    TileRange window;  // as PointSampleSpec's
 };
 
 // Paper 3.3.2: what parallel rays in one direction see from a side of the

@@ -16,7 +16,9 @@
 #include <chrono>
 #include <cstdio>
 #include <numeric>
+#include <set>
 #include <string>
+#include <set>
 #include <vector>
 
 #include "candidate_check.h"
@@ -275,11 +277,15 @@ TEST(CandidateSet, DenserSamplingExcludesLess) {
 // Inheritance -------------------------------------------------------------------------------
 
 // A child's set from its parent's samples against the child sampled afresh
-// with the same render set. Samples kept as they were are the very samples a
-// fresh render of their spec gives (DESIGN.md, Determinism: rendered with R,
-// seeing V, V ⊆ R' ⊆ R), which is asserted bit for bit; restricted ones see
-// the parent's pixel rays, not a fresh render's, so the sets may differ
-// where those differ: the difference is counted and held small.
+// with the same render set. Every sample the child inherited, kept as it was
+// or restricted to the child's bounds, is the very sample a fresh render of
+// its window with the child's set gives (DESIGN.md, Determinism: rendered
+// with R, seeing V, V ⊆ R' ⊆ R; the window in the render's frame,
+// PointSampleSpec::window), which is asserted bit for bit. Sampling afresh
+// renders the child's ranges in frames of their own, whose pixel rays are
+// the same but whose float transforms round differently, so the sets may
+// differ where an edge or tie pixel does: the difference is counted and
+// held small.
 TEST(CandidateSet, InheritedSamplesGiveWhatFreshSamplingGives) {
     TestRng rng(301);
     SoftRenderer renderer;
@@ -316,13 +322,19 @@ TEST(CandidateSet, InheritedSamplesGiveWhatFreshSamplingGives) {
                                               b.ids.end(), std::back_inserter(diff));
                 symmetric += diff.size();
                 total += b.ids.size();
-                // Kept as they were: exactly a fresh render with the child's set.
+                // Inherited: exactly a fresh render of the window with the child's set.
+                std::set<const void*> checked;  // a sample can sit at several keys
+                const auto window_of = [](const TileGrid& g) {
+                    const TileWindow& w = g.window();
+                    return TileRange{w.x0, w.y0, w.columns, w.rows};
+                };
                 for (const HeldPointSample& h : a.samples.points) {
-                    const bool kept =
-                        std::any_of(p.samples.points.begin(), p.samples.points.end(),
-                                    [&](const HeldPointSample& q) { return q.sample == h.sample; });
-                    if (!kept) continue;
+                    if (std::find(inherited.points.begin(), inherited.points.end(), h.sample) ==
+                        inherited.points.end()) {
+                        continue;
+                    }
                     const raster::PointSampleView& v = h.sample->view();
+                    const TileGrid& g = h.sample->grid();
                     const PointSampleSpec spec{v.origin,
                                                v.face,
                                                v.u0,
@@ -331,20 +343,21 @@ TEST(CandidateSet, InheritedSamplesGiveWhatFreshSamplingGives) {
                                                v.v1,
                                                root.lo,
                                                root.hi,
-                                               config.resolution,
-                                               config.resolution,
-                                               config.tiles,
-                                               config.tiles};
-                    EXPECT_EQ(PointSample::render(renderer, render_set, spec, scratch).grid(),
-                              h.sample->grid());
-                    ++exact_checked;
+                                               g.tile_width() * g.window().tiles_x,
+                                               g.tile_height() * g.window().tiles_y,
+                                               g.window().tiles_x,
+                                               g.window().tiles_y,
+                                               window_of(g)};
+                    EXPECT_EQ(PointSample::render(renderer, render_set, spec, scratch).grid(), g);
+                    exact_checked += checked.insert(h.sample.get()).second;
                 }
                 for (const HeldAreaSample& h : a.samples.areas) {
-                    const bool kept =
-                        std::any_of(p.samples.areas.begin(), p.samples.areas.end(),
-                                    [&](const HeldAreaSample& q) { return q.sample == h.sample; });
-                    if (!kept) continue;
+                    if (std::find(inherited.areas.begin(), inherited.areas.end(), h.sample) ==
+                        inherited.areas.end()) {
+                        continue;
+                    }
                     const raster::AreaSampleView& v = h.sample->view();
+                    const TileGrid& g = h.sample->grid();
                     const AreaSampleSpec spec{v.box_lo,
                                               v.box_hi,
                                               h.sample->side(),
@@ -353,13 +366,13 @@ TEST(CandidateSet, InheritedSamplesGiveWhatFreshSamplingGives) {
                                               v.v,
                                               root.lo,
                                               root.hi,
-                                              config.resolution,
-                                              config.resolution,
-                                              config.tiles,
-                                              config.tiles};
-                    EXPECT_EQ(AreaSample::render(renderer, render_set, spec, scratch).grid(),
-                              h.sample->grid());
-                    ++exact_checked;
+                                              g.tile_width() * g.window().tiles_x,
+                                              g.tile_height() * g.window().tiles_y,
+                                              g.window().tiles_x,
+                                              g.window().tiles_y,
+                                              window_of(g)};
+                    EXPECT_EQ(AreaSample::render(renderer, render_set, spec, scratch).grid(), g);
+                    exact_checked += checked.insert(h.sample.get()).second;
                 }
                 parent = child;
                 p = std::move(a);
@@ -367,9 +380,9 @@ TEST(CandidateSet, InheritedSamplesGiveWhatFreshSamplingGives) {
         }
     }
     std::printf(
-        "%zu children: %zu samples inherited (%zu kept unchanged and checked against fresh "
-        "renders), %zu restrictions refused; %zu sets equal to fresh sampling, the rest differ "
-        "in %zu of %zu ids\n",
+        "%zu children: %zu samples inherited (%zu of them, kept or restricted, equal to fresh "
+        "renders of their windows bit for bit), %zu restrictions refused; %zu sets equal to "
+        "fresh sampling in the children's own frames, the rest differ in %zu of %zu ids\n",
         children, reused, exact_checked, refused, same_sets, symmetric, total);
     EXPECT_GT(reused, 0u);
     EXPECT_GT(refused, 0u);

@@ -461,10 +461,14 @@ Cell5D descend(Cell5D c, Dim dim, int splits, std::uint32_t path) {
     return c;
 }
 
-// How a restricted sample compares with a fresh render of its range at the
-// same pixel pitch. The two renders use different matrices, so their float
-// transforms round differently, and a pixel on an edge or a tie (coplanar
-// overlapping triangles) can go either way; everything else must match.
+// A restricted sample against fresh renders of its range at the same pixel
+// pitch, two ways. In the parent's frame (the spec's window: a window of
+// the same matrix's viewport) it must be the same bit for bit: every tile
+// list, witness and pixel (expect_window_render). In a frame of its own
+// (the child's range as the whole picture) the matrices differ, so their
+// float transforms round differently, and a pixel on an edge or a tie
+// (coplanar overlapping triangles) can go either way; everything else must
+// match (compare_restricted, which counts them).
 struct RestrictionTally {
     std::size_t samples = 0, tiles = 0, same_tiles = 0, pixels_differ = 0, unexplained = 0;
 
@@ -519,6 +523,30 @@ void compare_restricted(const TileGrid& got, const TileGrid& fresh, const ItemBu
     }
 }
 
+// `got`, restricted from a sample rendered into `parent_buffer`, against
+// `windowed`, the fresh render of got's window alone (in the same frame)
+// into `window_buffer`: equal as samples, and pixel for pixel.
+template <typename Sample>
+void expect_window_render(const Sample& got, const Sample& windowed,
+                          const ItemBuffer& parent_buffer, const ItemBuffer& window_buffer,
+                          const std::string& what) {
+    EXPECT_TRUE(windowed.grid() == got.grid()) << what << ": the tile lists";
+    EXPECT_EQ(windowed.pixel_ray(1, 2).org, got.pixel_ray(1, 2).org) << what;
+    EXPECT_EQ(windowed.pixel_ray(1, 2).dir, got.pixel_ray(1, 2).dir) << what;
+    const TileWindow& w = got.grid().window();
+    ASSERT_EQ(window_buffer.width, got.grid().width()) << what;
+    ASSERT_EQ(window_buffer.height, got.grid().height()) << what;
+    std::size_t differ = 0;
+    for (int j = 0; j < window_buffer.height; ++j) {
+        for (int i = 0; i < window_buffer.width; ++i) {
+            differ += window_buffer.id_at(i, j) !=
+                      parent_buffer.id_at(i + w.x0 * got.grid().tile_width(),
+                                          j + w.y0 * got.grid().tile_height());
+        }
+    }
+    EXPECT_EQ(differ, 0u) << what << ": pixels of the window render";
+}
+
 void expect_restriction_tally(const RestrictionTally& t, const char* what) {
     t.print(what);
     EXPECT_GT(t.samples, 0u);
@@ -529,7 +557,8 @@ void expect_restriction_tally(const RestrictionTally& t, const char* what) {
 TEST(PointSample, RestrictionToAnAlignedChildEqualsAFreshRenderAtTheSamePitch) {
     TestRng rng(41);
     SoftRenderer renderer;
-    ItemBuffer parent_buffer, fresh_buffer;
+    ItemBuffer parent_buffer, fresh_buffer, window_buffer;
+    std::size_t windows = 0;
     RestrictionStats stats;
     RestrictionTally tally;
     for (const NamedScene& s : test_scenes()) {
@@ -557,6 +586,14 @@ TEST(PointSample, RestrictionToAnAlignedChildEqualsAFreshRenderAtTheSamePitch) {
                 const TileWindow& w = got->grid().window();
                 EXPECT_EQ(got->pixel_ray(1, 2).dir,
                           parent.pixel_ray(1 + w.x0 * 8, 2 + w.y0 * 8).dir);
+                const std::string what = s.name + " point-sample " + std::to_string(k) + " u/" +
+                                         std::to_string(1 << su) + " v/" + std::to_string(1 << sv);
+                PointSampleSpec window_spec = spec;
+                window_spec.window = {w.x0, w.y0, w.columns, w.rows};
+                expect_window_render(
+                    *got, PointSample::render(renderer, items, window_spec, window_buffer),
+                    parent_buffer, window_buffer, what);
+                ++windows;
                 PointSampleSpec fresh_spec = spec;
                 fresh_spec.u0 = child.u0;
                 fresh_spec.u1 = child.u1;
@@ -571,8 +608,7 @@ TEST(PointSample, RestrictionToAnAlignedChildEqualsAFreshRenderAtTheSamePitch) {
                 compare_restricted(
                     got->grid(), fresh.grid(), parent_buffer, fresh_buffer,
                     SampleCheck(s.scene, fresh.view(), fresh_spec.width, fresh_spec.height), tally,
-                    s.name + " point-sample " + std::to_string(k) + " u/" +
-                        std::to_string(1 << su) + " v/" + std::to_string(1 << sv));
+                    what);
                 // A further restriction while it lines up: a quarter of a half.
                 if (su == 1) {
                     const Cell5D quarter = child.split(Dim::kU)[0];
@@ -593,7 +629,9 @@ TEST(PointSample, RestrictionToAnAlignedChildEqualsAFreshRenderAtTheSamePitch) {
         }
     }
     EXPECT_GT(stats.kept, tally.samples);
-    expect_restriction_tally(tally, "restricted point-samples");
+    std::printf("restricted point-samples: %zu equal to a render of their window, bit for bit\n",
+                windows);
+    expect_restriction_tally(tally, "restricted point-samples (own frames)");
 }
 
 TEST(PointSample, RestrictionRefusesRangesThatAreNotTileBounds) {
@@ -624,7 +662,8 @@ TEST(PointSample, RestrictionRefusesRangesThatAreNotTileBounds) {
 TEST(AreaSample, RestrictionToAnAlignedChildSideEqualsAFreshRenderAtTheSamePitch) {
     TestRng rng(42);
     SoftRenderer renderer;
-    ItemBuffer parent_buffer, fresh_buffer;
+    ItemBuffer parent_buffer, fresh_buffer, window_buffer;
+    std::size_t windows = 0;
     RestrictionStats stats;
     RestrictionTally tally;
     constexpr int kSamples = 300;
@@ -644,6 +683,15 @@ TEST(AreaSample, RestrictionToAnAlignedChildSideEqualsAFreshRenderAtTheSamePitch
                 const Cell5D child = descend(descend(cell, Dim(p), sp, path_p), Dim(q), sq, path_q);
                 const auto got = parent.restricted(child.lo, child.hi, &stats);
                 ASSERT_TRUE(got.has_value());
+                const std::string what = s.name + " area-sample " + std::to_string(k) + " p/" +
+                                         std::to_string(1 << sp) + " q/" + std::to_string(1 << sq);
+                const TileWindow& gw = got->grid().window();
+                AreaSampleSpec window_spec = spec;
+                window_spec.window = {gw.x0, gw.y0, gw.columns, gw.rows};
+                expect_window_render(
+                    *got, AreaSample::render(renderer, items, window_spec, window_buffer),
+                    parent_buffer, window_buffer, what);
+                ++windows;
                 AreaSampleSpec fresh_spec = spec;
                 fresh_spec.box_lo = child.lo;
                 fresh_spec.box_hi = child.hi;
@@ -656,8 +704,7 @@ TEST(AreaSample, RestrictionToAnAlignedChildSideEqualsAFreshRenderAtTheSamePitch
                 compare_restricted(
                     got->grid(), fresh.grid(), parent_buffer, fresh_buffer,
                     SampleCheck(s.scene, fresh.view(), fresh_spec.width, fresh_spec.height), tally,
-                    s.name + " area-sample " + std::to_string(k) + " p/" + std::to_string(1 << sp) +
-                        " q/" + std::to_string(1 << sq));
+                    what);
                 EXPECT_EQ(got->weight_per_pixel(), parent.weight_per_pixel());
                 // Window pixels are the render's pixels moved by the window's corner.
                 const TileWindow& w = got->grid().window();
@@ -679,7 +726,9 @@ TEST(AreaSample, RestrictionToAnAlignedChildSideEqualsAFreshRenderAtTheSamePitch
         }
     }
     EXPECT_EQ(stats.refused, 2 * kSamples * test_scenes().size());
-    expect_restriction_tally(tally, "restricted area-samples");
+    std::printf("restricted area-samples: %zu equal to a render of their window, bit for bit\n",
+                windows);
+    expect_restriction_tally(tally, "restricted area-samples (own frames)");
 }
 
 // Inheritance exactness (DESIGN.md, Determinism) ---------------------------------------------
