@@ -399,7 +399,11 @@ struct FrontEndConstants {
     VF half, scale, magic;     // 0.5, kSubpixelScale, kRoundMagic
     VI round_up;               // kSubpixelScale - 1
     VI offset_x, offset_y;     // the window's corner (ViewConstants)
-    VI last_column, last_row;  // of the viewport
+    // The window's pixels, first and last column and row, in its own
+    // coordinates (0 .. width - 1) and in the frame's (x0 .. x0 + width - 1).
+    struct Bounds {
+        VI first_column, last_column, first_row, last_row;
+    } window, frame;
     VI iota;                   // 0, 1, 2, ...
     // Whether a clip coordinate may overflow float or be NaN, which then
     // has to be tested for.
@@ -421,8 +425,9 @@ struct FrontEndConstants {
         round_up = hn::Set(di, kSubpixelScale - 1);
         offset_x = hn::Set(di, vc.offset_x);
         offset_y = hn::Set(di, vc.offset_y);
-        last_column = hn::Set(di, vc.width - 1);
-        last_row = hn::Set(di, vc.height - 1);
+        window = {hn::Zero(di), hn::Set(di, vc.width - 1), hn::Zero(di), hn::Set(di, vc.height - 1)};
+        frame = {hn::Set(di, vc.x0), hn::Set(di, vc.x0 + vc.width - 1), hn::Set(di, vc.y0),
+                 hn::Set(di, vc.y0 + vc.height - 1)};
         iota = hn::Iota(di, 0);
         // A clip coordinate is at most its matrix row's entries times the
         // largest corner coordinate (1 for the last column), in magnitude,
@@ -562,8 +567,9 @@ struct SnappedCorners {
 // round_even.
 HWY_INLINE VF round_even(const FrontEndConstants& k, VF v) { return (v + k.magic) - k.magic; }
 
-// project()'s window positions, snapped, for the fast route (the other
-// lanes give what they give).
+// project()'s positions, snapped, for the fast route (the other lanes give
+// what they give), in the frame: stage() moves the live lanes' to the
+// window, a few of the vectors this sees.
 template <bool kAffine>
 HWY_INLINE SnappedCorners snap(const FrontEndConstants& k, const ClipCorners& clip) {
     const DI di;
@@ -582,8 +588,8 @@ HWY_INLINE SnappedCorners snap(const FrontEndConstants& k, const ClipCorners& cl
         rx = hn::IfThenElseZero(rx == rx, rx);
         ry = hn::IfThenElseZero(ry == ry, ry);
 #endif
-        s.x[c] = hn::ConvertTo(di, rx) - k.offset_x;
-        s.y[c] = hn::ConvertTo(di, ry) - k.offset_y;
+        s.x[c] = hn::ConvertTo(di, rx);
+        s.y[c] = hn::ConvertTo(di, ry);
     }
     return s;
 }
@@ -604,17 +610,18 @@ struct PixelBox {
     VI ci0, ci1, cj0, cj1, i0, i1, j0, j1;
 };
 
-HWY_INLINE PixelBox pixel_box(const FrontEndConstants& k, const CornerBounds& b) {
-    const VI zero = hn::Zero(DI());
+// `bounds`: the window's in the coordinates of b (FrontEndConstants).
+HWY_INLINE PixelBox pixel_box(const FrontEndConstants& k, const FrontEndConstants::Bounds& bounds,
+                              const CornerBounds& b) {
     PixelBox box;
     box.ci0 = hn::ShiftRight<kSubpixelBits>(b.min_x + k.round_up);
     box.ci1 = hn::ShiftRight<kSubpixelBits>(b.max_x);
     box.cj0 = hn::ShiftRight<kSubpixelBits>(b.min_y + k.round_up);
     box.cj1 = hn::ShiftRight<kSubpixelBits>(b.max_y);
-    box.i0 = hn::Max(zero, box.ci0);
-    box.i1 = hn::Min(k.last_column, box.ci1);
-    box.j0 = hn::Max(zero, box.cj0);
-    box.j1 = hn::Min(k.last_row, box.cj1);
+    box.i0 = hn::Max(bounds.first_column, box.ci0);
+    box.i1 = hn::Min(bounds.last_column, box.ci1);
+    box.j0 = hn::Max(bounds.first_row, box.cj0);
+    box.j1 = hn::Min(bounds.last_row, box.cj1);
     return box;
 }
 
@@ -648,8 +655,8 @@ HWY_INLINE void stage(const FrontEndConstants& k, std::size_t base, MF live, MF 
     const std::size_t at = staged.count;
     hn::StoreU(take(hn::Set(di, std::int32_t(base)) + k.iota), di, staged.index + at);
     for (int corner = 0; corner < 3; ++corner) {
-        hn::StoreU(take(s.x[corner]), di, staged.x[corner] + at);
-        hn::StoreU(take(s.y[corner]), di, staged.y[corner] + at);
+        hn::StoreU(take(s.x[corner] - k.offset_x), di, staged.x[corner] + at);
+        hn::StoreU(take(s.y[corner] - k.offset_y), di, staged.y[corner] + at);
         hn::StoreU(take(c.e[corner]), df, staged.e[corner] + at);
         if constexpr (!kAffine) hn::StoreU(take(c.w[corner]), df, staged.w[corner] + at);
     }
@@ -672,7 +679,7 @@ HWY_INLINE void stage_triangles(const FrontEndConstants& k, const ItemSet& items
     // Fast-route triangles whose box holds no pixel centre of the viewport
     // go no further (setup_triangle would reject them too).
     const SnappedCorners snapped = snap<kAffine>(k, clip);
-    const PixelBox box = pixel_box(k, corner_bounds(snapped.x, snapped.y));
+    const PixelBox box = pixel_box(k, k.frame, corner_bounds(snapped.x, snapped.y));
     const auto empty = hn::RebindMask(df, hn::Or(box.i0 > box.i1, box.j0 > box.j1));
     const auto live = hn::AndNot(hn::Or(routes.culled, hn::AndNot(routes.clip, empty)), valid);
     // Most small triangles of a large set cover no pixel centre: the rest of
@@ -712,7 +719,7 @@ HWY_INLINE LiveVector load_staged(const FrontEndConstants& k, const StagedLanes&
         v.d[c] = kAffine ? e : e / hn::LoadU(df, staged.w[c]);
     }
     v.bounds = corner_bounds(v.x, v.y);
-    v.box = pixel_box(k, v.bounds);
+    v.box = pixel_box(k, k.window, v.bounds);
     return v;
 }
 
