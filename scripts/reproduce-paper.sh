@@ -9,7 +9,8 @@
 # trial's worst view.
 #
 #   scripts/reproduce-paper.sh [--build DIR] [--work DIR] [--trials 1,2,3]
-#                              [--size WxH] [--reuse] [--results FILE]
+#                              [--bench-trials 1,2,3] [--size WxH] [--reuse]
+#                              [--results FILE]
 #
 # Trials (the paper's Table 1; stand-ins for its scenes):
 #   1  oa_dm5 (40k triangles, interior)   cell depth 10, sample depth 6, size (A)
@@ -17,6 +18,9 @@
 #   3  oa_composite_dev (298k)            cell depth 12, sample depth 6, separation (B)
 # --reuse keeps a trial's .rc5d and build report from an earlier run in the
 # work folder instead of building again. Builds use --threads 2.
+# --bench-trials: the trials whose shoot_bench step runs (all by default;
+# trial 3's loads two 2.7 GB trees per case, about 15 minutes in all, and
+# eval already gives its rates).
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -24,6 +28,7 @@ build="$root/build/release"
 work="$root/out/paper"
 results="$root/docs/results.md"
 trials="1,2,3"
+bench_trials=""
 size="256x256"
 reuse=0
 while [ $# -gt 0 ]; do
@@ -31,10 +36,11 @@ while [ $# -gt 0 ]; do
         --build) build=$(cd "$2" && pwd); shift 2 ;;
         --work) work="$2"; shift 2 ;;
         --trials) trials="$2"; shift 2 ;;
+        --bench-trials) bench_trials="$2"; shift 2 ;;
         --size) size="$2"; shift 2 ;;
         --results) results="$2"; shift 2 ;;
         --reuse) reuse=1; shift ;;
-        -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+        -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
         *) echo "reproduce-paper.sh: unknown argument $1 (see --help)" >&2; exit 2 ;;
     esac
 done
@@ -117,7 +123,7 @@ for trial in "${chosen[@]}"; do
             --report "$work/trial$trial.eval-$rays.json" "${diff_args[@]}" --threads 2
     done
     bench_table=""
-    if [ -x "$bench" ]; then
+    if [ -x "$bench" ] && [[ ",${bench_trials:-$trials}," == *",$trial,"* ]]; then
         echo "== trial $trial: shoot_bench (5D, BVH and Embree on the same rays, one thread)" >&2
         bench_table=$(RC5D_SHOOT_BENCH_ROOMS=0 RC5D_SHOOT_BENCH_FILES="$scene=$vis" "$bench" \
             --benchmark_filter="^(bvh|5d|5d-cursor|embree)/(primary|image)/" 2>/dev/null |

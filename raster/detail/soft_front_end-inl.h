@@ -40,13 +40,13 @@ HWY_INLINE VI nearest_centres(VI snapped) {
 }
 
 // setup_depth's plane (d_origin, d_dx, d_dy) for the lanes `needed` of
-// corners x, y, d (oriented for positive area), placed at the pixel (i0,
-// j0) nearest corner 0 (nearest_centres): the same double operations in the
-// same order, a half vector at a time (each half only if it holds a needed
+// corners x, y, d (oriented for positive area), placed at the pixel nearest
+// corner 0 (nearest_centres): the same double operations in the same
+// order, a half vector at a time (each half only if it holds a needed
 // lane), so the same bits. The other lanes give what they give.
 template <typename Mask>
-void depth_planes(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI i0, VI j0, Mask needed,
-                  VF& origin, VF& step_x, VF& step_y) {
+void depth_planes(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], Mask needed, VF& origin,
+                  VF& step_x, VF& step_y) {
     const DF df;
 #if HWY_TARGET == HWY_SCALAR
     // One lane: the scalar code itself.
@@ -54,8 +54,6 @@ void depth_planes(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI i0, V
     const SnappedVertex v[3] = {{hn::GetLane(x[0]), hn::GetLane(y[0]), hn::GetLane(d[0])},
                                 {hn::GetLane(x[1]), hn::GetLane(y[1]), hn::GetLane(d[1])},
                                 {hn::GetLane(x[2]), hn::GetLane(y[2]), hn::GetLane(d[2])}};
-    (void)i0;
-    (void)j0;
     TriangleSetup t{};
     setup_depth(v, t);
     origin = hn::Set(df, t.d_origin);
@@ -67,6 +65,7 @@ void depth_planes(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI i0, V
     const hn::Repartition<double, DF> dd;
     using VD = hn::Vec<decltype(dd)>;
     const VD scale = hn::Set(dd, double(kSubpixelScale)), one = hn::Set(dd, 1.0);
+    const VI i0 = nearest_centres(x[0]), j0 = nearest_centres(y[0]);
     std::uint64_t bits = 0;
     hn::StoreMaskBits(df, hn::RebindMask(df, needed), reinterpret_cast<std::uint8_t*>(&bits));
     const std::size_t half_lanes = hn::Lanes(dfh);
@@ -152,7 +151,7 @@ void draw_single_pixels(const VI (&x)[3], const VI (&y)[3], const VF (&d)[3], VI
     }
     VF origin, step_x, step_y;
     const VI depth_i = nearest_centres(ax[0]), depth_j = nearest_centres(ay[0]);
-    depth_planes(ax, ay, rd, depth_i, depth_j, inside, origin, step_x, step_y);
+    depth_planes(ax, ay, rd, inside, origin, step_x, step_y);
     constexpr std::size_t kMax = HWY_MAX_BYTES / sizeof(float);
     alignas(64) std::int32_t pi[kMax], pj[kMax], mask[kMax], pk[kMax], qi[kMax], qj[kMax];
     alignas(64) float ld[3][kMax], po[kMax], px[kMax], py[kMax];
@@ -793,8 +792,7 @@ HWY_INLINE void set_up_small(const FrontEndConstants& k, LiveVector& v, SmallSet
         out.step_x[e] = hn::Neg(dy);
         out.step_y[e] = dx;
     }
-    depth_planes(x, y, d, nearest_centres(x[0]), nearest_centres(y[0]), hn::And(out.small, v.live),
-                 out.d_origin, out.d_dx, out.d_dy);
+    depth_planes(x, y, d, hn::And(out.small, v.live), out.d_origin, out.d_dx, out.d_dy);
 }
 
 // Binning: the vector's live lanes, compacted, into the next slots of
