@@ -8,9 +8,9 @@
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
+#include "common/ray.h"
 #include "common/ray_space.h"
 #include "scene/camera.h"
-#include "common/ray.h"
 
 namespace rc5d::raster {
 

@@ -61,7 +61,8 @@ public:
     }
     void add(std::uint32_t id, std::uint32_t pixels, std::uint32_t first) {
         if (id >= table_.stamp.size()) {
-            const std::size_t size = std::max<std::size_t>(std::size_t(id) + 1, table_.stamp.size() * 2);
+            const std::size_t size =
+                std::max<std::size_t>(std::size_t(id) + 1, table_.stamp.size() * 2);
             table_.stamp.resize(size, 0u);
             table_.slot.resize(size);
         }
@@ -130,7 +131,7 @@ void add_runs(const std::uint32_t* row, int width, std::uint32_t first, TileItem
 // whole grid's bounds.
 TileGrid render_tiles(raster::Renderer& renderer, const raster::ItemSet& items,
                       const raster::View& view, int tiles_x, int tiles_y, TileRange range,
-                      const std::vector<double>& u_bounds, const std::vector<double>& v_bounds,
+                      std::vector<double> u_bounds, std::vector<double> v_bounds,
                       raster::ItemBuffer& scratch) {
     check_tiling(view.width, tiles_x);
     check_tiling(view.height, tiles_y);
@@ -139,16 +140,20 @@ TileGrid render_tiles(raster::Renderer& renderer, const raster::ItemSet& items,
                range.x0 + range.columns <= tiles_x && range.y0 + range.rows <= tiles_y);
     const int tw = view.width / tiles_x, th = view.height / tiles_y;
     const bool whole = range.columns == tiles_x && range.rows == tiles_y;
-    renderer.render(items,
-                    whole ? view
-                          : view.window(range.x0 * tw, range.y0 * th, range.columns * tw,
-                                        range.rows * th),
-                    scratch);
-    const auto slice = [](const std::vector<double>& bounds, int first, int count) {
-        return std::vector<double>(bounds.begin() + first, bounds.begin() + first + count + 1);
+    renderer.render(
+        items,
+        whole ? view
+              : view.window(range.x0 * tw, range.y0 * th, range.columns * tw, range.rows * th),
+        scratch);
+    // The window's bounds: count + 1 of them from `first`.
+    const auto keep = [](std::vector<double>& bounds, int first, int count) {
+        bounds.erase(bounds.begin() + first + count + 1, bounds.end());
+        bounds.erase(bounds.begin(), bounds.begin() + first);
     };
-    return TileGrid(scratch, TileWindow{range.x0, range.y0, range.columns, range.rows, tiles_x, tiles_y},
-                    slice(u_bounds, range.x0, range.columns), slice(v_bounds, range.y0, range.rows));
+    keep(u_bounds, range.x0, range.columns);
+    keep(v_bounds, range.y0, range.rows);
+    const TileWindow window{range.x0, range.y0, range.columns, range.rows, tiles_x, tiles_y};
+    return TileGrid(scratch, window, std::move(u_bounds), std::move(v_bounds));
 }
 
 void count(RestrictionStats* stats, bool kept) {
@@ -318,8 +323,6 @@ double area_sample_far(const glm::dvec3& root_lo, const glm::dvec3& root_hi, con
 
 PointSample PointSample::render(raster::Renderer& renderer, const raster::ItemSet& items,
                                 const PointSampleSpec& spec, raster::ItemBuffer& scratch) {
-    check_tiling(spec.width, spec.tiles_u);
-    check_tiling(spec.height, spec.tiles_v);
     PointSample s;
     s.view_.origin = spec.origin;
     s.view_.face = spec.face;
@@ -363,8 +366,6 @@ std::optional<PointSample> PointSample::restricted(double u0, double u1, double 
 
 AreaSample AreaSample::render(raster::Renderer& renderer, const raster::ItemSet& items,
                               const AreaSampleSpec& spec, raster::ItemBuffer& scratch) {
-    check_tiling(spec.width, spec.tiles_x);
-    check_tiling(spec.height, spec.tiles_y);
     const int n = spec.side.axis, p = (n + 1) % 3, q = (n + 2) % 3;
     const glm::dvec3 d = spec.face.direction(spec.u, spec.v);
     // DESIGN.md: directions parallel to a side are never sampled on it.

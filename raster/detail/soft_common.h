@@ -48,11 +48,11 @@ static_assert((kMaxViewportSize + kGuardBand) * kSubpixelScale < float(1 << 22),
 // the triangle (TriangleSetup::di0), every pixel of a window is decided by
 // the same numbers as in the whole frame's render.
 struct ViewConstants {
-    float m[4][4];  // rows x, y, e, w of the clip transform, m[row][column]
-    float half_width, half_height;  // of the frame
-    float guard_x, guard_y;  // |x| <= guard_x * w keeps x inside the guard band
-    int width, height;       // of the picture (the window)
-    int x0, y0;              // the window's corner in the frame, in pixels
+    float m[4][4];                    // rows x, y, e, w of the clip transform, m[row][column]
+    float half_width, half_height;    // of the frame
+    float guard_x, guard_y;           // |x| <= guard_x * w keeps x inside the guard band
+    int width, height;                // of the picture (the window)
+    int x0, y0;                       // the window's corner in the frame, in pixels
     std::int32_t offset_x, offset_y;  // the same in 1/256 pixel
 
     explicit ViewConstants(const View& view);
@@ -198,10 +198,10 @@ struct TriangleSetup {
     // The depth plane is placed at pixel (di0, dj0), the one nearest its
     // origin corner: not at the box origin, which a window can move.
     int di0, dj0;
-    float d_origin;          // reversed depth at (di0, dj0)
-    float d_dx, d_dy;        // its steps per pixel
-    float d_min, d_max;      // the corners' depth range, which pixels keep to
-    std::int32_t id;         // the triangle's id (ids are below 2^31)
+    float d_origin;      // reversed depth at (di0, dj0)
+    float d_dx, d_dy;    // its steps per pixel
+    float d_min, d_max;  // the corners' depth range, which pixels keep to
+    std::int32_t id;     // the triangle's id (ids are below 2^31)
 };
 
 // The depth plane through three snapped corners (of nonzero area), in

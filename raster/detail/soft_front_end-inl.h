@@ -320,9 +320,9 @@ struct BatchTests {
             const VF base = hn::Set(df, 16.0f + half_size * float(kSubpixelScale) * 0x1p-17f);
             const VF slack = base + relative * hn::Max(hn::Abs(s0), hn::Abs(s1));
             const VF inv = hn::Set(df, 1.0f / float(kSubpixelScale));
-            const VF first = hn::Max(hn::Set(df, float(first_centre)), hn::Ceil((s0 - slack) * inv));
-            const VF last =
-                hn::Min(hn::Set(df, float(last_centre)), hn::Floor((s1 + slack) * inv));
+            const VF first =
+                hn::Max(hn::Set(df, float(first_centre)), hn::Ceil((s0 - slack) * inv));
+            const VF last = hn::Min(hn::Set(df, float(last_centre)), hn::Floor((s1 + slack) * inv));
             return first > last;  // false for NaN
         };
         const auto none_x = centre_between(snapped(nx0, vc.half_width), snapped(nx1, vc.half_width),
@@ -395,15 +395,15 @@ struct StagedLanes {
 struct FrontEndConstants {
     VF m[4][4];  // ViewConstants::m
     VF half_width, half_height, guard_x, guard_y;
-    VF half, scale, magic;     // 0.5, kSubpixelScale, kRoundMagic
-    VI round_up;               // kSubpixelScale - 1
-    VI offset_x, offset_y;     // the window's corner (ViewConstants)
+    VF half, scale, magic;  // 0.5, kSubpixelScale, kRoundMagic
+    VI round_up;            // kSubpixelScale - 1
+    VI offset_x, offset_y;  // the window's corner (ViewConstants)
     // The window's pixels, first and last column and row, in its own
     // coordinates (0 .. width - 1) and in the frame's (x0 .. x0 + width - 1).
     struct Bounds {
         VI first_column, last_column, first_row, last_row;
     } window, frame;
-    VI iota;                   // 0, 1, 2, ...
+    VI iota;  // 0, 1, 2, ...
     // Whether a clip coordinate may overflow float or be NaN, which then
     // has to be tested for.
     bool check_finite;
@@ -424,7 +424,8 @@ struct FrontEndConstants {
         round_up = hn::Set(di, kSubpixelScale - 1);
         offset_x = hn::Set(di, vc.offset_x);
         offset_y = hn::Set(di, vc.offset_y);
-        window = {hn::Zero(di), hn::Set(di, vc.width - 1), hn::Zero(di), hn::Set(di, vc.height - 1)};
+        window = {hn::Zero(di), hn::Set(di, vc.width - 1), hn::Zero(di),
+                  hn::Set(di, vc.height - 1)};
         frame = {hn::Set(di, vc.x0), hn::Set(di, vc.x0 + vc.width - 1), hn::Set(di, vc.y0),
                  hn::Set(di, vc.y0 + vc.height - 1)};
         iota = hn::Iota(di, 0);

@@ -341,10 +341,10 @@ void rasterize_blocks(const TriangleSetup& t, Framebuffer& fb, SoftStats& stats)
     // at the corners, widened by more than the rounding of plane_depth.
     const float reach_x = float(std::max(std::abs(t.i0 - t.di0), std::abs(t.i1 - t.di0)));
     const float reach_y = float(std::max(std::abs(t.j0 - t.dj0), std::abs(t.j1 - t.dj0)));
-    const float margin = (std::abs(t.d_origin) + std::abs(t.d_dx) * reach_x +
-                          std::abs(t.d_dy) * reach_y) *
-                             0x1p-20f +
-                         std::numeric_limits<float>::min();
+    const float margin =
+        (std::abs(t.d_origin) + std::abs(t.d_dx) * reach_x + std::abs(t.d_dy) * reach_y) *
+            0x1p-20f +
+        std::numeric_limits<float>::min();
     for (int by = t.j0 / kB; by <= t.j1 / kB; ++by) {
         const int y0 = std::max(by * kB, t.j0), y1 = std::min(by * kB + kB - 1, t.j1);
         int first_x, last_x;

@@ -292,7 +292,8 @@ protected:
                 const DepthModel model(s.scene, view);
                 const rc5d::testing::PixelCheck edges(s.scene, view);
                 const int w = view.width, h = view.height;
-                const int x0 = int(rng.below(std::uint32_t(w))), y0 = int(rng.below(std::uint32_t(h)));
+                const int x0 = int(rng.below(std::uint32_t(w))),
+                          y0 = int(rng.below(std::uint32_t(h)));
                 const std::array<std::array<int, 4>, 3> boxes = {
                     {{0, 0, w / 2, h},
                      {w / 4, h / 4, w / 2, h / 2},
@@ -304,7 +305,8 @@ protected:
                     ++t.views;
                     for (int j = 0; j < bh; ++j) {
                         for (int i = 0; i < bw; ++i) {
-                            const std::uint32_t a = whole.id_at(bx + i, by + j), b = got.id_at(i, j);
+                            const std::uint32_t a = whole.id_at(bx + i, by + j),
+                                                b = got.id_at(i, j);
                             if (a == kNoItem && b == kNoItem) continue;
                             ++t.covered;
                             if (a == b) {

@@ -474,10 +474,12 @@ TEST(SoftRenderer, AWindowIsItsFramesPixelsBitForBit) {
             renderer.render(items, view.view, whole);
             const int w = view.view.width, h = view.view.height;
             std::vector<std::array<int, 4>> boxes = {
-                {0, 0, w / 2, h}, {w / 2, 0, w - w / 2, h}, {0, h / 2, w, h - h / 2},
-                {w / 4, h / 4, w / 4, h / 4}, {w - 1, h - 1, 1, 1}, {0, 0, 1, 1}};
+                {0, 0, w / 2, h},         {w / 2, 0, w - w / 2, h},
+                {0, h / 2, w, h - h / 2}, {w / 4, h / 4, w / 4, h / 4},
+                {w - 1, h - 1, 1, 1},     {0, 0, 1, 1}};
             for (int k = 0; k < 3; ++k) {
-                const int x0 = int(rng.below(std::uint32_t(w))), y0 = int(rng.below(std::uint32_t(h)));
+                const int x0 = int(rng.below(std::uint32_t(w))),
+                          y0 = int(rng.below(std::uint32_t(h)));
                 boxes.push_back({x0, y0, 1 + int(rng.below(std::uint32_t(w - x0))),
                                  1 + int(rng.below(std::uint32_t(h - y0)))});
             }
@@ -487,11 +489,10 @@ TEST(SoftRenderer, AWindowIsItsFramesPixelsBitForBit) {
                 if (ww >= 2 && wh >= 2 && (x0 + y0) % 2 == 0) {
                     window = window.window(1, 1, ww - 1, wh - 1);
                 }
-                const std::string what = name + " " + view.name + " window " +
-                                         std::to_string(window.x0) + "," +
-                                         std::to_string(window.y0) + " " +
-                                         std::to_string(window.width) + "x" +
-                                         std::to_string(window.height);
+                const std::string what =
+                    name + " " + view.name + " window " + std::to_string(window.x0) + "," +
+                    std::to_string(window.y0) + " " + std::to_string(window.width) + "x" +
+                    std::to_string(window.height);
                 expect_same_as_reference(items, window, what);
                 ItemBuffer got;
                 got.with_depth = true;
@@ -503,8 +504,8 @@ TEST(SoftRenderer, AWindowIsItsFramesPixelsBitForBit) {
                     for (int i = 0; i < window.width; ++i) {
                         const int fi = window.x0 + i, fj = window.y0 + j;
                         crop.ids.push_back(whole.id_at(fi, fj));
-                        crop.depth.push_back(whole.depth[std::size_t(fj) * std::size_t(w) +
-                                                         std::size_t(fi)]);
+                        crop.depth.push_back(
+                            whole.depth[std::size_t(fj) * std::size_t(w) + std::size_t(fi)]);
                         drawn += whole.id_at(fi, fj) != kNoItem ? 1 : 0;
                     }
                 }

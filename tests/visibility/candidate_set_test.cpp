@@ -18,7 +18,6 @@
 #include <numeric>
 #include <set>
 #include <string>
-#include <set>
 #include <vector>
 
 #include "candidate_check.h"
