@@ -334,6 +334,11 @@ protected:
             t.defect);
         EXPECT_GT(t.covered, 0u);
         EXPECT_EQ(t.defect, 0u);
+        // A window drawn from the wrong part of the frame leaves many pixels
+        // unequal. (A viewport off by one pixel leaves 99.98% equal, large
+        // triangles covering both neighbours, but shows as defects: 3 here
+        // when tried.)
+        EXPECT_GE(t.equal_share(), 0.999) << context << ": windows against the whole render";
         for (std::size_t k = 0; k < defects.size() && k < 10; ++k) {
             ADD_FAILURE() << "defect: " << defects[k];
         }
