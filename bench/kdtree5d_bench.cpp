@@ -1,7 +1,8 @@
 // Whole builds of the 5D ray-space tree (paper section 3, Table 1's trial 1)
 // with their Table 2 figures as counters, two threads, SoftRenderer:
 //   trial1/oa_dm5  paper Table 1 trial 1 on the stand-in: oa_dm5, strategy
-//                  size, cell depth 10, sample depth 6 (when
+//                  size, cell depth 10, sample depth 6, error threshold 0.3
+//                  as scripts/reproduce-paper.sh builds it (when
 //                  ../shared/scenes/oa_dm5.obj is there; one iteration);
 //   depth4/oa_dm5  the same build at cell depth 4: the baseline of the
 //                  ratio printed at the end, cheap enough to run often;
@@ -115,6 +116,8 @@ kdtree5d::BuildConfig trial1_config(std::uint32_t max_depth) {
     c.strategy = kdtree5d::Strategy::kSize;
     c.max_depth = max_depth;
     c.sampling.sample_depth = 6;
+    // The trials' threshold (SamplingConfig::error_threshold says why).
+    c.sampling.error_threshold = 0.3;
     c.threads = 2;
     return c;
 }

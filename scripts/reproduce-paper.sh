@@ -16,6 +16,9 @@
 #   1  oa_dm5 (40k triangles, interior)   cell depth 10, sample depth 6, size (A)
 #   2  oa_dm5                             cell depth 15, sample depth 6, size (A)
 #   3  oa_composite_dev (298k)            cell depth 12, sample depth 6, separation (B)
+# each with error threshold 0.3: the paper leaves it to the user, and at
+# sample depth 6 it builds 2 to 4 times as fast as the default 0.1 for a
+# little more error (SamplingConfig::error_threshold's measurement).
 # --reuse keeps a trial's .rc5d and build report from an earlier run in the
 # work folder instead of building again. Builds use --threads 2.
 # --bench-trials: the trials whose shoot_bench step runs (all by default;
@@ -40,7 +43,7 @@ while [ $# -gt 0 ]; do
         --size) size="$2"; shift 2 ;;
         --results) results="$2"; shift 2 ;;
         --reuse) reuse=1; shift ;;
-        -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
+        -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
         *) echo "reproduce-paper.sh: unknown argument $1 (see --help)" >&2; exit 2 ;;
     esac
 done
@@ -62,6 +65,7 @@ pictures="$(dirname "$results")/results"
 scene_of() { case "$1" in 1|2) echo oa_dm5 ;; 3) echo oa_composite_dev ;; esac; }
 depth_of() { case "$1" in 1) echo 10 ;; 2) echo 15 ;; 3) echo 12 ;; esac; }
 strategy_of() { case "$1" in 1|2) echo size ;; 3) echo separation ;; esac; }
+threshold=0.3
 paper_table2() {
     case "$1" in
         1) echo "| paper (roomsbig, 45k) | 0:25 | 5263 | 625 | 4944 | 9.9 | 10 | 4.7 | 6 | 29 MB (15x) | |" ;;
@@ -110,9 +114,9 @@ for trial in "${chosen[@]}"; do
     depth=$(depth_of "$trial")
     strategy=$(strategy_of "$trial")
     if [ "$reuse" -eq 0 ] || [ ! -f "$vis" ] || [ ! -f "$report" ]; then
-        echo "== trial $trial: build $scene, --max-depth $depth --sample-depth 6 --strategy $strategy" >&2
+        echo "== trial $trial: build $scene, --max-depth $depth --sample-depth 6 --strategy $strategy --error-threshold $threshold" >&2
         "$exe" build "$obj" -o "$vis" --max-depth "$depth" --sample-depth 6 --strategy "$strategy" \
-            --threads 2 --report "$report"
+            --error-threshold "$threshold" --threads 2 --report "$report"
     fi
     echo "== trial $trial: info and eval" >&2
     "$exe" info "$vis"
@@ -197,15 +201,15 @@ done
     echo
     echo "Table 1, the trials' input parameters (the paper's scene and size in brackets):"
     echo
-    echo "| Trial | Scene | Size | Cell depth | Sample depth | Strategy | In this run |"
-    echo "|---|---|---:|---:|---:|---|---|"
+    echo "| Trial | Scene | Size | Cell depth | Sample depth | Strategy | Error threshold | In this run |"
+    echo "|---|---|---:|---:|---:|---|---:|---|"
     for t in 1 2 3; do
         sc=$(scene_of "$t")
         tris=$(grep -c '^f ' "$scenes/$sc.obj" || true)
         case "$t" in 1|2) paper="roomsbig, 45k" ;; 3) paper="hilltop, 485k" ;; esac
         ran=no
         for c in "${chosen[@]}"; do [ "$c" = "$t" ] && ran=yes; done
-        echo "| $t | $sc ($paper) | $tris faces | $(depth_of "$t") | 6 | $(strategy_of "$t") ($( [ "$(strategy_of "$t")" = size ] && echo A || echo B)) | $ran |"
+        echo "| $t | $sc ($paper) | $tris faces | $(depth_of "$t") | 6 | $(strategy_of "$t") ($( [ "$(strategy_of "$t")" = size ] && echo A || echo B)) | $threshold | $ran |"
     done
     echo
     cat "$body"

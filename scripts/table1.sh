@@ -15,6 +15,9 @@
 #   1  oa_dm5.obj            --max-depth 10 --sample-depth 6 --strategy size
 #   2  oa_dm5.obj            --max-depth 15 --sample-depth 6 --strategy size
 #   3  oa_composite_dev.obj  --max-depth 12 --sample-depth 6 --strategy separation
+# each with --error-threshold 0.3 (the paper leaves the threshold to the
+# user; at sample depth 6 it builds 2 to 4 times as fast as the default 0.1
+# for a little more error: SamplingConfig::error_threshold's measurement).
 # Every other parameter is the build's default. Time is the build's own
 # wall time (the report's "seconds"); peak memory is the process's peak
 # resident set (peak_rss_bytes) beside the sample cache's peak (peak_bytes).
@@ -31,7 +34,7 @@ while (($# > 0)); do
         --trials=*) trials=${1#--trials=}; shift ;;
         --threads) threads=${2:?--threads needs a number}; shift 2 ;;
         --threads=*) threads=${1#--threads=}; shift ;;
-        -h|--help) sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        -h|--help) sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
         -*) echo "table1.sh: unknown option $1" >&2; exit 2 ;;
         *) positional+=("$1"); shift ;;
     esac
@@ -68,11 +71,11 @@ fi
 # script below).
 declare -A scene options
 scene[1]=oa_dm5.obj
-options[1]="--max-depth 10 --sample-depth 6 --strategy size"
+options[1]="--max-depth 10 --sample-depth 6 --strategy size --error-threshold 0.3"
 scene[2]=oa_dm5.obj
-options[2]="--max-depth 15 --sample-depth 6 --strategy size"
+options[2]="--max-depth 15 --sample-depth 6 --strategy size --error-threshold 0.3"
 scene[3]=oa_composite_dev.obj
-options[3]="--max-depth 12 --sample-depth 6 --strategy separation"
+options[3]="--max-depth 12 --sample-depth 6 --strategy separation --error-threshold 0.3"
 
 IFS=, read -r -a chosen <<<"$trials"
 for t in "${chosen[@]}"; do

@@ -59,8 +59,9 @@ namespace rc5d::visibility {
 // and the teapot
 // (CandidateSetLong.FalseExclusionAgainstTimeTable in
 // tests/visibility/candidate_set_long_check.cpp): resolution and sample
-// depth matter most, the error threshold little (corners far apart rarely
-// agree within it, so quads mostly split to the depth allowed).
+// depth matter most, the error threshold little at these depths (corners
+// far apart rarely agree within it, so quads mostly split to the depth
+// allowed); deep sampling is another matter (see error_threshold).
 struct SamplingConfig {
     // S at the root: at most (2^S + 1)^2 samples of each kind on a side.
     // Paper Table 1 uses 6 with a GPU; 2 keeps a CPU build's renders per
@@ -89,7 +90,20 @@ struct SamplingConfig {
     int tiles = 4;
     // Err above which a quad splits (Nirenstein et al.'s threshold): the
     // share of a corner sample's weighted pixels whose items not all four
-    // corners saw.
+    // corners saw. The paper leaves it to the user. At the default sample
+    // depth 0.3 instead of 0.1 saves little (oa_dm5, cell depth 10: 1.3
+    // times as fast) and can cost much (the classify test's small scene at
+    // 32 px: 1.9% of random rays miss their first hit, against 0.54%). At
+    // the paper's sample depth 6 (cell depth 10, strategy size, --threads 2;
+    // `rc5d-cpu eval` of primary, diffuse and random rays over each scene's
+    // views; oa_dm1, oa_dm2, oa_dm5, islandctf, the teapot and 2 x 2 rooms)
+    // 0.3 builds 2.2 to 3.9 times as fast as 0.1 (0.2: 1.7 to 2.6 times),
+    // rendering 0.38 to 0.58 of the samples, and the share of wrong first
+    // hits rises 1.1 to 5.7 times on average but stays at most 0.12% on
+    // every scene and kind of ray, 0.31% in the worst view (0.1: 0.063% and
+    // 0.21%): what 0.1 renders beyond 0.3 there is mostly area-samples in
+    // quads whose corners agree on 70 to 90% of their pixels. So
+    // scripts/reproduce-paper.sh builds the paper's trials with 0.3.
     double error_threshold = 0.1;
     // Cell depth from which point-samples dominate (3.3.2: area-samples
     // near the root, where sides are large, point-samples deeper down).
