@@ -27,6 +27,7 @@
 set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
+invocation="scripts/reproduce-paper.sh${*:+ $*}"
 build="$root/build/release"
 work="$root/out/paper"
 results="$root/docs/results.md"
@@ -195,7 +196,7 @@ done
 {
     echo "# Results: the paper's section 4 on this machine"
     echo
-    echo "Made by \`scripts/reproduce-paper.sh --trials $trials\` on $(date -u +%Y-%m-%d), commit $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)."
+    echo "Made by \`$invocation\` on $(date -u +%Y-%m-%d), commit $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)."
     echo "Machine: $(grep -m1 'model name' /proc/cpuinfo | sed 's/.*: //'), $(nproc) cores, $(awk '/MemTotal/ {printf "%.0f GB", $2 / 1e6}' /proc/meminfo) memory; builds with \`--threads 2\`."
     echo "The paper's machine: a dual Pentium 4 1.7 GHz with a GeForce 4 Ti 4600; its scenes (roomsbig, hilltop) are not available, so oa_dm5 and oa_composite_dev of \`../shared/scenes\` stand in for them."
     echo
