@@ -101,8 +101,8 @@ struct SamplingConfig {
     // rendering 0.38 to 0.58 of the samples, and the share of wrong first
     // hits rises 1.1 to 5.7 times on average but stays at most 0.12% on
     // every scene and kind of ray, 0.31% in the worst view (0.1: 0.063% and
-    // 0.21%): what 0.1 renders beyond 0.3 there is mostly area-samples in
-    // quads whose corners agree on 70 to 90% of their pixels. So
+    // 0.21%): what 0.1 renders beyond 0.3 there is mostly area-samples (89%
+    // on oa_dm5) in quads whose corners agree on 70 to 90% of their pixels. So
     // scripts/reproduce-paper.sh builds the paper's trials with 0.3.
     double error_threshold = 0.1;
     // Cell depth from which point-samples dominate (3.3.2: area-samples
