@@ -32,6 +32,7 @@ function(rc5d_add_test_binary name)
 endfunction()
 
 rc5d_add_test_binary(common_tests LABEL unit TIMEOUT 60 SOURCES
+    common/flat_map_test.cpp
     common/ray_space_test.cpp)
 target_link_libraries(common_tests PRIVATE rc5d_common)
 

@@ -41,37 +41,60 @@ void check_tiling(int pixels, int tiles) {
 // nothing. Each id's pixels are summed in a list in the order ids are first
 // met, so its first run starts at its witness; the list, sorted by id, is
 // the tile's. Where an id sits in the list is found in a table indexed by id
-// (one per thread, grown to the largest id seen, stamped per tile so that
-// nothing is cleared between tiles): sorting the runs instead cost more than
-// the render.
+// (grown to the largest id seen, stamped per list so that nothing is cleared
+// between lists): sorting the runs instead cost more than the render. The
+// grid's union of its tiles (TileGrid::items) is summed the same way.
+class IdTable {
+public:
+    // Forgets every id.
+    void clear() {
+        if (++now_ == 0) {  // the stamps wrapped: forget them all
+            std::fill(stamp_.begin(), stamp_.end(), 0u);
+            now_ = 1;
+        }
+    }
+    // The slot of `id` since the last clear(), or nothing; remembers
+    // `next` for it in that case.
+    std::optional<std::uint32_t> find_or_add(std::uint32_t id, std::uint32_t next) {
+        if (id >= stamp_.size()) {
+            const std::size_t size = std::max<std::size_t>(std::size_t(id) + 1, stamp_.size() * 2);
+            stamp_.resize(size, 0u);
+            slot_.resize(size);
+        }
+        if (stamp_[id] == now_) return slot_[id];
+        stamp_[id] = now_;
+        slot_[id] = next;
+        return std::nullopt;
+    }
+
+private:
+    std::vector<std::uint32_t> stamp_;  // == now_: the id has slot_[id]
+    std::vector<std::uint32_t> slot_;
+    std::uint32_t now_ = 1;  // above every stamp of a new table
+};
+
 struct TileItem {
     std::uint32_t id;
     std::uint32_t pixels;
     std::uint32_t first;  // index in the tile of the first pixel that saw it
 };
 
+// One thread's scratch for building tile lists (a build makes millions).
 class TileItems {
 public:
+    static TileItems& local() {
+        thread_local TileItems items;
+        return items;
+    }
     void clear() {
         items_.clear();
-        if (++table_.now == 0) {  // the stamps wrapped: forget them all
-            std::fill(table_.stamp.begin(), table_.stamp.end(), 0u);
-            table_.now = 1;
-        }
+        table_.clear();
     }
     void add(std::uint32_t id, std::uint32_t pixels, std::uint32_t first) {
-        if (id >= table_.stamp.size()) {
-            const std::size_t size =
-                std::max<std::size_t>(std::size_t(id) + 1, table_.stamp.size() * 2);
-            table_.stamp.resize(size, 0u);
-            table_.slot.resize(size);
-        }
-        if (table_.stamp[id] == table_.now) {
-            items_[table_.slot[id]].pixels += pixels;
+        if (const auto slot = table_.find_or_add(id, std::uint32_t(items_.size()))) {
+            items_[*slot].pixels += pixels;
             return;
         }
-        table_.stamp[id] = table_.now;
-        table_.slot[id] = std::uint32_t(items_.size());
         items_.push_back({id, pixels, first});
     }
     // Appends the tile whose first pixel is (x0, y0) to `entries`, ids ascending.
@@ -85,15 +108,9 @@ public:
     }
 
 private:
-    struct Table {
-        std::vector<std::uint32_t> stamp;  // == now: the id is in items_ at slot
-        std::vector<std::uint32_t> slot;
-        std::uint32_t now = 0;
-    };
-    static thread_local Table table_;
+    IdTable table_;
     std::vector<TileItem> items_;
 };
-thread_local TileItems::Table TileItems::table_;
 
 // Whether `count` ids from `ids` are all kNoItem (all ones, so their AND is
 // kNoItem only then). The loop has no early exit, so that the compiler
@@ -205,7 +222,12 @@ TileGrid::TileGrid(const raster::ItemBuffer& buffer, const TileWindow& window,
     // band of tiles where nothing was drawn, common in sparse views, is
     // told by one pass over its pixels (contiguous, rows of the picture).
     const std::size_t band = std::size_t(buffer.width) * std::size_t(tile_height_);
-    TileItems items;
+    TileItems& items = TileItems::local();
+    // Built in a scratch list and copied once at its final size: a build
+    // makes millions of grids, and growing each list took a tenth of it in
+    // the allocator.
+    thread_local std::vector<SampleEntry> entries;
+    entries.clear();
     for (int ty = 0; ty < tiles_y; ++ty) {
         const std::uint32_t* band_ids = buffer.ids.data() + std::size_t(ty) * band;
         if (nothing_drawn(band_ids, band)) {
@@ -219,10 +241,11 @@ TileGrid::TileGrid(const raster::ItemBuffer& buffer, const TileWindow& window,
                              std::size_t(tx * tile_width_),
                          tile_width_, std::uint32_t(y * tile_width_), items);
             }
-            items.append_to(tx * tile_width_, ty * tile_height_, tile_width_, entries_);
-            offsets_.push_back(std::uint32_t(entries_.size()));
+            items.append_to(tx * tile_width_, ty * tile_height_, tile_width_, entries);
+            offsets_.push_back(std::uint32_t(entries.size()));
         }
     }
+    entries_.assign(entries.begin(), entries.end());
     gather_items();
 }
 
@@ -233,21 +256,22 @@ std::span<const SampleEntry> TileGrid::tile(int tx, int ty) const {
 }
 
 void TileGrid::gather_items() {
-    // Per-thread scratch: a build gathers the items of every sample it makes.
+    // Summed by id through a table (the ids of a grid repeat over its
+    // tiles), then sorted: fewer than the entries.
+    thread_local IdTable table;
     thread_local std::vector<raster::ItemCount> all;
+    table.clear();
     all.clear();
-    for (const SampleEntry& e : entries_) all.push_back({e.id, e.pixels});
-    std::sort(all.begin(), all.end(),
-              [](const raster::ItemCount& a, const raster::ItemCount& b) { return a.id < b.id; });
-    items_.clear();
-    for (const raster::ItemCount& c : all) {
-        if (!items_.empty() && items_.back().id == c.id) {
-            items_.back().pixels += c.pixels;
+    for (const SampleEntry& e : entries_) {
+        if (const auto slot = table.find_or_add(e.id, std::uint32_t(all.size()))) {
+            all[*slot].pixels += e.pixels;
         } else {
-            items_.push_back(c);
+            all.push_back({e.id, e.pixels});
         }
     }
-    items_.shrink_to_fit();
+    std::sort(all.begin(), all.end(),
+              [](const raster::ItemCount& a, const raster::ItemCount& b) { return a.id < b.id; });
+    items_.assign(all.begin(), all.end());
 }
 
 std::optional<TileGrid> TileGrid::restricted(double u0, double u1, double v0, double v1) const {

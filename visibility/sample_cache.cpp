@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "common/check.h"
+#include "common/flat_map.h"
 
 namespace rc5d::visibility {
 
@@ -89,12 +90,7 @@ SampleKey sample_key(const AreaSampleSpec& spec, const AreaSampleAddress& addres
 }
 
 std::size_t SampleCache::KeyHash::operator()(const SampleKey& key) const {
-    std::uint64_t h = 0x9E3779B97F4A7C15u;
-    for (const std::uint64_t w : key.words) {
-        h ^= w + 0x9E3779B97F4A7C15u + (h << 6) + (h >> 2);
-        h = (h ^ (h >> 31)) * 0xBF58476D1CE4E5B9u;
-    }
-    return std::size_t(h ^ (h >> 29));
+    return std::size_t(hash_words(key.words.data(), key.words.size()));
 }
 
 // Entries -----------------------------------------------------------------------------------
@@ -282,6 +278,7 @@ std::shared_ptr<const Sample> SampleCache::Source::request(const Spec& spec, con
         entry->area_spec = spec;
     }
     entry->render_set = own_set_;
+    entry->visible.reserve(sample->items().size());
     for (const raster::ItemCount& c : sample->items()) entry->visible.push_back(c.id);
     entry->bytes = sample->bytes();
 
@@ -312,6 +309,7 @@ SampleCache::Hold SampleCache::Source::hold(const CellSamples& samples) {
     Hold hold;
     hold.cache_ = &cache_;
     std::vector<const void*> seen;
+    seen.reserve(samples.points.size() + samples.areas.size());
     for (const HeldPointSample& h : samples.points) seen.push_back(h.sample.get());
     for (const HeldAreaSample& h : samples.areas) seen.push_back(h.sample.get());
     std::sort(seen.begin(), seen.end());

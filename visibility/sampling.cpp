@@ -5,13 +5,12 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
-#include <map>
-#include <set>
 #include <string>
 #include <utility>
 
 #include "common/check.h"
 #include "common/error.h"
+#include "common/flat_map.h"
 #include "visibility/box_overlap.h"
 
 namespace rc5d::visibility {
@@ -114,31 +113,50 @@ public:
         : depth_(depth), threshold_(threshold), make_(std::move(make)) {}
 
     void run() { refine(0, 0, 1 << depth_, 0); }
-    [[nodiscard]] const std::map<std::pair<int, int>, Corner<Sample>>& corners() const {
-        return corners_;
+    // The corners sampled, by (i, j) ascending; once, after run().
+    struct Sampled {
+        int i, j;
+        Corner<Sample> corner;
+    };
+    [[nodiscard]] std::vector<Sampled> take_corners() {
+        std::vector<std::pair<std::uint64_t, Corner<Sample>>> items = corners_.take_items();
+        std::sort(items.begin(), items.end(),
+                  [](const auto& a, const auto& b) { return a.first < b.first; });
+        std::vector<Sampled> out;
+        out.reserve(items.size());
+        for (auto& [key, c] : items) {
+            out.push_back({int(key >> 32), int(key & 0xFFFFFFFFu), std::move(c)});
+        }
+        return out;
     }
     [[nodiscard]] int max_level() const { return max_level_; }
 
 private:
-    const Corner<Sample>& at(int i, int j) {
-        auto it = corners_.find({i, j});
-        if (it == corners_.end()) {
-            Corner<Sample> c;
-            c.sample = make_(i, j);
-            c.items = c.sample->items();
-            it = corners_.emplace(std::pair{i, j}, std::move(c)).first;
-        }
-        return it->second;
+    // (i, j) as one key whose order is (i, j)'s (both non-negative).
+    static std::uint64_t key(int i, int j) {
+        return std::uint64_t(std::uint32_t(i)) << 32 | std::uint32_t(j);
+    }
+    // The index of the corner at (i, j), sampled at the first request.
+    std::size_t at(int i, int j) {
+        const std::uint64_t k = key(i, j);
+        if (const std::size_t index = corners_.index_of(k); index != corners_.npos) return index;
+        Corner<Sample> c;
+        c.sample = make_(i, j);
+        c.items = c.sample->items();
+        return corners_.emplace(k, std::move(c)).first;
     }
 
     void refine(int i0, int j0, int size, int level) {
         max_level_ = std::max(max_level_, level);
-        const std::array<const Corner<Sample>*, 4> c = {
-            &at(i0, j0), &at(i0 + size, j0), &at(i0, j0 + size), &at(i0 + size, j0 + size)};
+        // Indices, not references: a corner sampled here may grow the table.
+        const std::array<std::size_t, 4> c = {at(i0, j0), at(i0 + size, j0), at(i0, j0 + size),
+                                              at(i0 + size, j0 + size)};
         if (size == 1) return;
         std::array<CornerItems, 4> items;
-        for (int k = 0; k < 4; ++k)
-            items[std::size_t(k)] = {c[k]->items, c[k]->sample->weight_per_pixel()};
+        for (std::size_t k = 0; k < 4; ++k) {
+            const Corner<Sample>& corner = corners_.value(c[k]);
+            items[k] = {corner.items, corner.sample->weight_per_pixel()};
+        }
         if (quad_error(items) <= threshold_) return;
         const int half = size / 2;
         refine(i0, j0, half, level + 1);
@@ -150,7 +168,7 @@ private:
     int depth_;
     double threshold_;
     Make make_;
-    std::map<std::pair<int, int>, Corner<Sample>> corners_;
+    FlatMap<std::uint64_t, Corner<Sample>> corners_;
     int max_level_ = 0;
 };
 
@@ -177,7 +195,7 @@ public:
         for (const auto& p : inherited.points) {
             if (p->u0() == cell.u0 && p->u1() == cell.u1 && p->v0() == cell.v0 &&
                 p->v1() == cell.v1 && p->view().face == cell.face) {
-                inherited_points_.emplace(key(p->view().origin), p);
+                inherited_points_.emplace(point_key(p->view().origin), p);
             }
         }
         for (const auto& a : inherited.areas) {
@@ -199,8 +217,8 @@ public:
         spec.origin[n] = side_plane(cell_.lo, cell_.hi, side);
         spec.origin[p] = tile_bound(cell_.lo[p], cell_.hi[p], i, 1 << depth);
         spec.origin[q] = tile_bound(cell_.lo[q], cell_.hi[q], j, 1 << depth);
-        const std::array<double, 4> k = key(spec.origin);
-        if (const auto it = taken_points_.find(k); it != taken_points_.end()) return it->second;
+        const CoordKey k = point_key(spec.origin);
+        if (const auto* taken = taken_points_.find(k)) return *taken;
         PointSampleAddress address;
         address.origin[std::size_t(n)] =
             side.high ? dyadic_point(cell_.address[n].level, cell_.address[n].index + 1)
@@ -210,8 +228,8 @@ public:
         address.u = cell_.address[int(Dim::kU)];
         address.v = cell_.address[int(Dim::kV)];
         std::shared_ptr<const PointSample> sample;
-        if (const auto it = inherited_points_.find(k); it != inherited_points_.end()) {
-            sample = it->second;
+        if (const auto* inherited = inherited_points_.find(k)) {
+            sample = *inherited;
             ++stats_.point_samples_reused;
         } else {
             spec.face = cell_.face;
@@ -238,10 +256,9 @@ public:
         const bool across_v = side.axis == cell_.face.v_axis();
         if (across_u) u = off_parallel(u, r.u0, r.u1, side.high);
         if (across_v) v = off_parallel(v, r.v0, r.v1, side.high);
-        if (const auto it = inherited_areas_.find(area_key(side, u, v));
-            it != inherited_areas_.end()) {
+        if (const auto* inherited = inherited_areas_.find(area_key(side, u, v))) {
             ++stats_.area_samples_reused;
-            return it->second;
+            return *inherited;
         }
         AreaSampleSpec spec;
         spec.box_lo = cell_.lo;
@@ -267,11 +284,14 @@ public:
     }
 
 private:
-    static std::array<double, 4> key(const glm::dvec3& origin) {
-        return {origin.x, origin.y, origin.z, 0.0};
+    // Keys compare the coordinates exactly, as ==: their bits, with -0 as 0.
+    using CoordKey = std::array<std::uint64_t, 3>;
+    static std::uint64_t bits(double x) { return std::bit_cast<std::uint64_t>(x + 0.0); }
+    static CoordKey point_key(const glm::dvec3& origin) {
+        return {bits(origin.x), bits(origin.y), bits(origin.z)};
     }
-    static std::array<double, 4> area_key(BoxSide side, double u, double v) {
-        return {double(side.axis), side.high ? 1.0 : 0.0, u, v};
+    static CoordKey area_key(BoxSide side, double u, double v) {
+        return {std::uint64_t(side.axis) << 1 | std::uint64_t(side.high), bits(u), bits(v)};
     }
 
     const Cell5D& cell_;
@@ -280,9 +300,8 @@ private:
     glm::dvec3 root_lo_, root_hi_;
     CandidateStats& stats_;
     int resolution_;
-    std::map<std::array<double, 4>, std::shared_ptr<const PointSample>> inherited_points_,
-        taken_points_;
-    std::map<std::array<double, 4>, std::shared_ptr<const AreaSample>> inherited_areas_;
+    FlatMap<CoordKey, std::shared_ptr<const PointSample>> inherited_points_, taken_points_;
+    FlatMap<CoordKey, std::shared_ptr<const AreaSample>> inherited_areas_;
 };
 
 // The triangles of the render set that overlap the cell's origin box.
@@ -387,9 +406,12 @@ InheritedSamples inherit(const CellSamples& parent, const Cell5D& child) {
     InheritedSamples out;
     const Cell5D::ExitSides sides = child.exit_sides();
     // An origin on the box's edge is held once per side; keep it once.
-    std::set<const PointSample*> kept;
+    FlatMap<std::uint64_t, bool> kept;  // by address
+    const auto address = [](const HeldPointSample& h) {
+        return std::uint64_t(reinterpret_cast<std::uintptr_t>(h.sample.get()));
+    };
     for (const HeldPointSample& held : parent.points) {
-        if (kept.contains(held.sample.get())) continue;
+        if (kept.find(address(held)) != nullptr) continue;
         const PointSample& s = *held.sample;
         const BoxSide side = held.key.side;
         const int n = side.axis, p = (n + 1) % 3, q = (n + 2) % 3;
@@ -399,7 +421,7 @@ InheritedSamples inherit(const CellSamples& parent, const Cell5D& child) {
             o[p] < child.lo[p] || o[p] > child.hi[p] || o[q] < child.lo[q] || o[q] > child.hi[q]) {
             continue;
         }
-        kept.insert(held.sample.get());
+        kept.emplace(address(held), true);
         if (s.u0() == child.u0 && s.u1() == child.u1 && s.v0() == child.v0 && s.v1() == child.v1) {
             out.points.push_back(held.sample);
         } else if (auto r =
@@ -524,15 +546,16 @@ CandidateSet candidate_set(const scene::Scene& scene, const Cell5D& cell,
             point_depth, config.error_threshold,
             [&, side](int i, int j) { return sampler.point(side, point_depth, i, j); });
         points.run();
-        for (const auto& [ij, c] : points.corners()) {
-            out.samples.points.push_back({c.sample, {side, point_depth, ij.first, ij.second}});
+        for (auto& c : points.take_corners()) {
+            out.samples.points.push_back(
+                {std::move(c.corner.sample), {side, point_depth, c.i, c.j}});
         }
         auto areas = make_quad_tree<AreaSample>(
             area_depth, config.error_threshold,
             [&, side](int i, int j) { return sampler.area(side, area_depth, i, j); });
         areas.run();
-        for (const auto& [ij, c] : areas.corners()) {
-            out.samples.areas.push_back({c.sample, {side, area_depth, ij.first, ij.second}});
+        for (auto& c : areas.take_corners()) {
+            out.samples.areas.push_back({std::move(c.corner.sample), {side, area_depth, c.i, c.j}});
         }
         out.stats.max_sample_depth =
             std::max({out.stats.max_sample_depth, points.max_level(), areas.max_level()});
