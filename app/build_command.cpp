@@ -198,6 +198,20 @@ nlohmann::ordered_json report_json(const BuildOptions& o, const kdtree5d::Tree5D
     j["balancing"] = {{"splits_removed", s.splits_removed},
                       {"depth_before", {{"avg", s.depth_before.avg}, {"max", s.depth_before.max}}},
                       {"depth_after", {{"avg", s.depth_after.avg}, {"max", s.depth_after.max}}}};
+    nlohmann::ordered_json depths = nlohmann::ordered_json::array();
+    for (std::size_t k = 0; k < s.by_depth.size(); ++k) {
+        const kdtree5d::DepthCounts& d = s.by_depth[k];
+        depths.push_back({{"depth", k},
+                          {"cells", d.cells},
+                          {"leaves", d.leaves},
+                          {"point_samples", {{"taken", d.point_samples_taken},
+                                             {"reused", d.point_samples_reused}}},
+                          {"area_samples", {{"taken", d.area_samples_taken},
+                                            {"reused", d.area_samples_reused}}},
+                          {"candidates", d.candidates},
+                          {"render_set", d.render_set}});
+    }
+    j["depths"] = std::move(depths);
     return j;
 }
 

@@ -71,6 +71,10 @@ public:
     [[nodiscard]] visibility::SampleCacheStats cache_stats() const { return cache_.stats(); }
     [[nodiscard]] std::size_t cells() const { return cells_.load(); }
     [[nodiscard]] std::size_t estimates() const { return estimates_.load(); }
+    [[nodiscard]] std::vector<DepthCounts> by_depth() const {
+        const std::lock_guard lock(depth_mutex_);
+        return by_depth_;
+    }
 
 private:
     void check_cancel() const {
@@ -89,7 +93,24 @@ private:
             cache_.candidate_set(scene_, cell, render_set, inherited, config_.sampling, renderer);
         ++cells_;
         --queued_;
+        const visibility::CandidateStats& c = result.set.stats;
+        const auto depth = std::size_t(visibility::cell_depth(cell));
+        const std::lock_guard lock(depth_mutex_);
+        if (by_depth_.size() <= depth) by_depth_.resize(depth + 1);
+        DepthCounts& d = by_depth_[depth];
+        ++d.cells;
+        d.point_samples_taken += c.point_samples_taken;
+        d.point_samples_reused += c.point_samples_reused;
+        d.area_samples_taken += c.area_samples_taken;
+        d.area_samples_reused += c.area_samples_reused;
+        d.candidates += result.set.ids.size();
+        d.render_set += render_set.size();
         return result;
+    }
+
+    void count_leaf(int depth) {
+        const std::lock_guard lock(depth_mutex_);
+        ++by_depth_.at(std::size_t(depth)).leaves;
     }
 
     void report(bool leaf, int depth, std::size_t set_size) {
@@ -163,6 +184,7 @@ private:
         node->sample_depth = std::uint8_t(std::clamp(result.set.stats.max_sample_depth, 0, 255));
         const std::optional<Dim> dim = choose(cell, depth, result.set, &node->separation);
         if (!dim) {
+            count_leaf(depth);
             result.hold.release();
             node->ids = std::move(result.set.ids);
             report(true, depth, node->ids.size());
@@ -207,6 +229,8 @@ private:
     static constexpr int kShareBits = 58;
     std::atomic<std::uint64_t> done_volume_{0};
     std::mutex progress_mutex_;
+    mutable std::mutex depth_mutex_;
+    std::vector<DepthCounts> by_depth_;  // by cell depth
 };
 
 // Balancing (paper 3.2.2) -------------------------------------------------------------
@@ -363,6 +387,7 @@ Tree5D build_tree(const scene::Scene& scene, const BuildConfig& config, BuildSta
         s.sample_depth = after.samples();
         s.depth_before = before.depth();
         s.depth_after = after.depth();
+        s.by_depth = builder.by_depth();
         s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         *stats = std::move(s);
     }

@@ -102,6 +102,18 @@ struct DepthStats {
     std::uint32_t max = 0;
 };
 
+// What the build did at one cell depth (before balancing): where a sampling
+// schedule spends its renders. Samples taken were requested from the cache
+// (rendered, or a hit); reused ones were inherited from the parent.
+struct DepthCounts {
+    std::size_t cells = 0;   // candidate sets computed
+    std::size_t leaves = 0;  // of them, cells not split
+    std::size_t point_samples_taken = 0, point_samples_reused = 0;
+    std::size_t area_samples_taken = 0, area_samples_reused = 0;
+    std::size_t candidates = 0;  // the cells' candidate set sizes, summed
+    std::size_t render_set = 0;  // the cells' render set sizes (their parents' sets), summed
+};
+
 struct BuildStats {
     double seconds = 0.0;
     std::size_t cells = 0;   // candidate sets computed (before balancing)
@@ -119,6 +131,8 @@ struct BuildStats {
     // Balancing: splits removed and the leaves' depths before and after.
     std::size_t splits_removed = 0;
     DepthStats depth_before, depth_after;
+    // Per cell depth 0 .. the deepest computed, separation's estimates left out.
+    std::vector<DepthCounts> by_depth;
     // A debug record of separation's choices: the first kSeparationRecords
     // split cells in depth-first pre-order (face by face).
     static constexpr std::size_t kSeparationRecords = 256;

@@ -1044,6 +1044,23 @@ TEST_F(BuildCli, InfoJsonAndTheReportAreTheLoadedTreesFigures) {
     EXPECT_GE(r.at("peak_rss_bytes").get<std::size_t>(), r.at("peak_bytes").get<std::size_t>());
     EXPECT_GT(r.at("samples_rendered").get<std::size_t>(), 0u);
     EXPECT_EQ(r.at("parameters").at("threads"), 2);
+    // Per depth: every computed cell once, and the leaves before balancing
+    // (each merge removed one).
+    std::size_t cells = 0, leaves = 0;
+    const nlohmann::json& depths = r.at("depths");
+    for (std::size_t k = 0; k < depths.size(); ++k) {
+        EXPECT_EQ(depths[k].at("depth").get<std::size_t>(), k);
+        cells += depths[k].at("cells").get<std::size_t>();
+        leaves += depths[k].at("leaves").get<std::size_t>();
+        for (const char* kind : {"point_samples", "area_samples"}) {
+            EXPECT_TRUE(depths[k].at(kind).contains("taken")) << kind;
+            EXPECT_TRUE(depths[k].at(kind).contains("reused")) << kind;
+        }
+    }
+    EXPECT_EQ(depths.size(),
+              r.at("balancing").at("depth_before").at("max").get<std::size_t>() + 1);
+    EXPECT_EQ(cells, r.at("cells_computed").get<std::size_t>());
+    EXPECT_EQ(leaves, w.leaves + r.at("balancing").at("splits_removed").get<std::size_t>());
     const RunResult text = run({"info", out});
     ASSERT_EQ(text.exit_code, 0) << text.err;
     EXPECT_NE(text.out.find("cells: " + std::to_string(w.leaves)), std::string::npos) << text.out;

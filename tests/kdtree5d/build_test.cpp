@@ -50,6 +50,35 @@ TEST(BuildTree, NaiveIsCompleteToMaxDepthCyclingDimensions) {
     });
 }
 
+// The per-depth counts against the shape of a complete tree and the
+// build's own totals: 6 2^k cells at depth k, leaves at the maximum depth
+// only, the roots rendering the whole scene and each level's children
+// rendering their parents' sets (two children each); the samples taken are
+// the cache's requests.
+TEST(BuildTree, PerDepthCountsAddUpToTheTreeAndTheTotals) {
+    const scene::Scene& scene = small_scene();
+    BuildStats stats;
+    (void)build_tree(scene, small_config(Strategy::kNaive, 4), &stats);
+    ASSERT_EQ(stats.by_depth.size(), 5u);
+    std::size_t cells = 0, taken = 0, reused = 0;
+    for (std::size_t k = 0; k < stats.by_depth.size(); ++k) {
+        const DepthCounts& d = stats.by_depth[k];
+        EXPECT_EQ(d.cells, 6u << k) << "depth " << k;
+        EXPECT_EQ(d.leaves, k == 4 ? d.cells : 0u) << "depth " << k;
+        if (k + 1 < stats.by_depth.size()) {
+            EXPECT_EQ(stats.by_depth[k + 1].render_set, 2 * d.candidates) << "depth " << k;
+        }
+        cells += d.cells;
+        taken += d.point_samples_taken + d.area_samples_taken;
+        reused += d.point_samples_reused + d.area_samples_reused;
+    }
+    EXPECT_EQ(stats.by_depth[0].render_set, 6 * scene.triangle_count());
+    EXPECT_EQ(stats.by_depth[0].point_samples_reused + stats.by_depth[0].area_samples_reused, 0u);
+    EXPECT_GT(reused, 0u);
+    EXPECT_EQ(cells, stats.cells);
+    EXPECT_EQ(taken, stats.cache.requests);
+}
+
 TEST(BuildTree, SizeLeavesHoldAtMostMaxCandidatesOrSitAtMaxDepth) {
     const BuildConfig config = small_config(Strategy::kSize, 10);
     BuildStats stats;
@@ -219,6 +248,10 @@ TEST(BuildTree, BalancingMergesEqualSiblingsAndKeepsEveryRaysList) {
     print("naive depth 5, balanced", stats);
     EXPECT_GT(stats.splits_removed, 0u);
     EXPECT_EQ(raw.nodes.size() - balanced.nodes.size(), 2 * stats.splits_removed);
+    // The per-depth leaves are the tree's before balancing: each merge removes one.
+    std::size_t leaves_before = 0;
+    for (const DepthCounts& d : stats.by_depth) leaves_before += d.leaves;
+    EXPECT_EQ(leaves_before, stats.leaves + stats.splits_removed);
     EXPECT_LE(stats.depth_after.avg, stats.depth_before.avg);
     EXPECT_EQ(stats.depth_before.max, 5u);
     for (const Node& node : balanced.nodes) {
