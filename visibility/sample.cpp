@@ -224,8 +224,8 @@ TileGrid::TileGrid(const raster::ItemBuffer& buffer, const TileWindow& window,
     const std::size_t band = std::size_t(buffer.width) * std::size_t(tile_height_);
     TileItems& items = TileItems::local();
     // Built in a scratch list and copied once at its final size: a build
-    // makes millions of grids, and growing each list took a tenth of it in
-    // the allocator.
+    // makes millions of grids (trial 2: 82 million), and growing each list
+    // entry by entry cost a reallocation at every doubling.
     thread_local std::vector<SampleEntry> entries;
     entries.clear();
     for (int ty = 0; ty < tiles_y; ++ty) {
