@@ -12,7 +12,6 @@
 #pragma once
 
 #include <array>
-#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -67,10 +66,6 @@ public:
         items_.clear();
         slots_.clear();
     }
-    void reserve(std::size_t count) {
-        items_.reserve(count);
-        if (2 * count > slots_.size()) rehash(std::bit_ceil(std::max<std::size_t>(2 * count, 16)));
-    }
 
     static constexpr std::size_t npos = ~std::size_t{0};
 
@@ -89,12 +84,7 @@ public:
         const std::size_t index = index_of(key);
         return index == npos ? nullptr : &items_[index].second;
     }
-    [[nodiscard]] const Value* find(const Key& key) const {
-        const std::size_t index = index_of(key);
-        return index == npos ? nullptr : &items_[index].second;
-    }
     [[nodiscard]] Value& value(std::size_t index) { return items_[index].second; }
-    [[nodiscard]] const Value& value(std::size_t index) const { return items_[index].second; }
 
     // Inserts `value` under `key` unless the key is there; returns the
     // index of the entry under the key and whether it was inserted.

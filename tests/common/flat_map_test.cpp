@@ -71,7 +71,6 @@ TEST(FlatMap, ArrayKeysCompareEveryWord) {
 
 TEST(FlatMap, TakeItemsEmptiesTheMap) {
     FlatMap<std::uint64_t, int> flat;
-    flat.reserve(3);
     for (std::uint64_t k = 0; k < 100; ++k) flat.emplace(k * 17, int(k));
     const std::vector<std::pair<std::uint64_t, int>> items = flat.take_items();
     ASSERT_EQ(items.size(), 100u);
