@@ -11,6 +11,7 @@
 // next insertion.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
